@@ -1,0 +1,19 @@
+"""ibjps: I-BJPS global planning, Bezier smoothing and DWA local planning on occupancy grids.
+
+The public API lives here; everything else is reachable through its layer (``ibjps.grid``,
+``ibjps.search``, ``ibjps.path``, ...).
+"""
+
+from ibjps._version import __version__
+from ibjps.errors import CellError, MapFormatError
+from ibjps.grid import GridMap
+from ibjps.grid.formats import load_map, save_map
+
+__all__ = [
+    "__version__",
+    "CellError",
+    "GridMap",
+    "MapFormatError",
+    "load_map",
+    "save_map",
+]
