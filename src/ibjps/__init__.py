@@ -8,12 +8,15 @@ from ibjps._version import __version__
 from ibjps.errors import CellError, MapFormatError
 from ibjps.grid import GridMap
 from ibjps.grid.formats import load_map, save_map
+from ibjps.grid.formats.scenarios import Scenario, load_scenarios
 
 __all__ = [
     "__version__",
     "CellError",
     "GridMap",
     "MapFormatError",
+    "Scenario",
     "load_map",
+    "load_scenarios",
     "save_map",
 ]
