@@ -62,7 +62,8 @@ class GridMap:
         object.__setattr__(self, "blocked", blocked)
         res = float(self.resolution)
         if not math.isfinite(res) or res <= 0:
-            raise ValueError(f"resolution must be a positive number of metres per cell, got {self.resolution!r}")
+            raise ValueError(
+                f"resolution must be a positive number of metres per cell, got {self.resolution!r}")
         object.__setattr__(self, "resolution", res)
         origin = tuple(float(v) for v in self.origin)
         if len(origin) == 2:
@@ -128,10 +129,12 @@ class GridMap:
                 raise TypeError
             x, y = int(x), int(y)
         except (TypeError, ValueError):
-            raise CellError(f"{what} must be a pair of integer cell coordinates (x, y), got {cell!r}") from None
+            raise CellError(
+                f"{what} must be a pair of integer cell coordinates (x, y), got {cell!r}") from None
         if not self.in_bounds(x, y):
             raise CellError(
-                f"{what} ({x}, {y}) is off the map (x must be in 0..{self.width - 1}, y in 0..{self.height - 1})"
+                f"{what} ({x}, {y}) is off the map "
+                f"(x must be in 0..{self.width - 1}, y in 0..{self.height - 1})"
             )
         if self.blocked[y, x]:
             raise CellError(f"{what} ({x}, {y}) is inside an obstacle")
