@@ -4,6 +4,7 @@ The public API lives here; everything else is reachable through its layer (``ibj
 ``ibjps.search``, ``ibjps.path``, ...).
 """
 
+from ibjps import maps as maps
 from ibjps._version import __version__
 from ibjps.errors import CellError, MapFormatError
 from ibjps.grid import GridMap
