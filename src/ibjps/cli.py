@@ -1,0 +1,324 @@
+"""The ``ibjps`` command line: a thin layer over the library.
+
+Adding a subcommand: write a function that adds its arguments to an ``argparse`` parser and a function
+that runs it, and register the pair with :func:`command`::
+
+    def _plan_args(p):
+        p.add_argument("map", help=MAP_HELP)
+
+    @command("plan", help="plan a path on a map", args=_plan_args)
+    def cmd_plan(args) -> int:
+        grid = resolve_map(args.map)
+        ...
+        return 0
+
+Commands appear in ``ibjps --help`` in the order they are registered. A run function returns the exit code
+(``None`` means 0). User errors are raised as exceptions (``ValueError`` and its subclasses
+:class:`~ibjps.MapFormatError` / :class:`~ibjps.CellError`, ``OSError`` such as a missing file or
+``FileExistsError``); :func:`main` turns them into one ``ibjps: error: ...`` line on stderr and exit code 2
+(see :func:`user_error_message`, the one place that decides what is a user error).
+"""
+
+from __future__ import annotations
+
+import argparse
+import errno
+import json
+import os
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ibjps import maps
+from ibjps._version import __version__
+from ibjps.errors import CellError, MapFormatError
+from ibjps.grid.formats import load_map, save_map
+
+PROG = "ibjps"
+EXIT_OK = 0
+EXIT_USER_ERROR = 2
+
+MAP_HELP = "a map file (.map, .yaml, .png, .npy, .txt, ...) or the name of a bundled map (see 'ibjps maps')"
+
+
+# --------------------------------------------------------------------------- command table
+@dataclass(frozen=True)
+class Command:
+    name: str
+    help: str
+    args: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], int | None]
+    description: str | None = None
+
+
+#: name -> :class:`Command`, in registration order (= order in ``ibjps --help``)
+COMMANDS: dict[str, Command] = {}
+
+
+def command(name: str, *, help: str, args: Callable[[argparse.ArgumentParser], None] | None = None,
+            description: str | None = None):
+    """Decorator registering ``run(args) -> int | None`` as subcommand ``name``."""
+
+    def register(run):
+        if name in COMMANDS:
+            raise RuntimeError(f"ibjps subcommand {name!r} registered twice")
+        COMMANDS[name] = Command(name, help, args or (lambda parser: None), run, description)
+        return run
+
+    return register
+
+
+# --------------------------------------------------------------------------- errors
+class UsageError(Exception):
+    """Bad command-line syntax (raised instead of argparse's exit so that :func:`main` reports it)."""
+
+    def __init__(self, message: str, prog: str):
+        super().__init__(message)
+        self.prog = prog
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # argparse would print the usage block and exit; we want one line
+        raise UsageError(message, self.prog)
+
+
+def user_error_message(exc: BaseException) -> str | None:
+    """The one-line message for a user error, or ``None`` if ``exc`` is not one (a bug: traceback)."""
+    if isinstance(exc, UsageError):
+        message = f"{exc} (see '{exc.prog} --help')"
+    elif isinstance(exc, (MapFormatError, CellError)):
+        message = str(exc)
+    elif isinstance(exc, OSError):
+        # FileNotFoundError, FileExistsError, IsADirectoryError, PermissionError, ...
+        what = exc.strerror or str(exc)
+        message = f"{exc.filename}: {what}" if exc.filename is not None else what
+    elif isinstance(exc, ValueError):
+        message = str(exc)
+    else:
+        return None
+    return " ".join(message.split()) or type(exc).__name__
+
+
+# --------------------------------------------------------------------------- shared helpers
+def bundled_name(spec: str) -> str | None:
+    """``spec`` if it names a bundled map, else ``None``."""
+    return spec if spec in maps.names() else None
+
+
+def resolve_map(spec: str, **options):
+    """A :class:`~ibjps.GridMap` from a bundled map name or a file path (``options`` go to
+    :func:`ibjps.load_map`). Raises ``ValueError`` / ``FileNotFoundError`` with a helpful message."""
+    if bundled_name(spec):
+        return maps.bundled(spec)
+    path = Path(spec)
+    if not path.exists():
+        if not path.suffix and os.sep not in spec and (os.altsep is None or os.altsep not in spec):
+            raise ValueError(f"{spec!r} is neither a file nor a bundled map (bundled maps: "
+                             f"{', '.join(maps.names())})")
+        raise FileNotFoundError(errno.ENOENT, "no such file", spec)
+    return load_map(path, **options)
+
+
+def _fmt_cell(cell) -> str:
+    return f"({cell[0]}, {cell[1]})"
+
+
+def _print_json(doc) -> None:
+    print(json.dumps(doc, indent=2))
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not np.isfinite(value) or value <= 0:
+        raise argparse.ArgumentTypeError(f"must be a positive number, got {text!r}")
+    return value
+
+
+# --------------------------------------------------------------------------- info
+def map_info(grid, source: str | None = None) -> dict:
+    """The facts ``ibjps info`` prints, as a JSON-ready dict."""
+    labels, n = grid.connected_components()
+    sizes = np.bincount(labels.ravel())[1:] if n else np.zeros(0, dtype=np.int64)
+    free_cells = int(grid.free.sum())
+    doc = {
+        "name": grid.name,
+        "source": source,
+        "width": grid.width,
+        "height": grid.height,
+        "cells": grid.n_cells,
+        "resolution": grid.resolution,
+        "free_share": round(grid.free_share, 6),
+        "free_cells": free_cells,
+        "blocked_cells": grid.n_cells - free_cells,
+        "unknown_cells": 0 if grid.unknown is None else int(grid.unknown.sum()),
+        "components": n,
+        "largest_component": int(sizes.max()) if n else 0,
+        "bounds_m": [float(v) for v in grid.bounds_m()],
+        "origin": [float(v) for v in grid.origin],
+        "default_query": None,
+    }
+    return doc
+
+
+def _info_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("map", help=MAP_HELP)
+    p.add_argument("--json", action="store_true", help="print machine-readable JSON instead of text")
+
+
+@command("info", help="size, resolution, free share, components and extent of a map", args=_info_args)
+def cmd_info(args) -> int:
+    grid = resolve_map(args.map)
+    name = bundled_name(args.map)
+    doc = map_info(grid, source=f"bundled:{name}" if name else str(Path(args.map)))
+    if name:
+        start, goal = maps.default_query(name)
+        doc["default_query"] = {"start": list(start), "goal": list(goal)}
+    if args.json:
+        _print_json(doc)
+        return EXIT_OK
+    xmin, ymin, xmax, ymax = doc["bounds_m"]
+    ox, oy, yaw = doc["origin"]
+    rows = [
+        ("map", f"{grid.name or '-'} ({doc['source']})"),
+        ("size", f"{grid.width} x {grid.height} cells (W x H, {grid.n_cells} cells)"),
+        ("resolution", f"{grid.resolution:g} m/cell"),
+        ("free", f"{100 * grid.free_share:.1f} % ({doc['free_cells']} cells)"
+                 + (f", {doc['unknown_cells']} unknown" if doc["unknown_cells"] else "")),
+        ("components", f"{doc['components']} (largest {doc['largest_component']} cells)"),
+        ("bounds", f"x {xmin:g} .. {xmax:g} m, y {ymin:g} .. {ymax:g} m"),
+        ("origin", f"({ox:g}, {oy:g}, {yaw:g})  [x m, y m, yaw rad]"),
+    ]
+    if doc["default_query"]:
+        q = doc["default_query"]
+        rows.append(("query", f"start {_fmt_cell(q['start'])} -> goal {_fmt_cell(q['goal'])}"))
+    for key, value in rows:
+        print(f"{key + ':':<12} {value}")
+    return EXIT_OK
+
+
+# --------------------------------------------------------------------------- convert
+def _convert_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("input", metavar="IN", help=MAP_HELP)
+    p.add_argument("output", metavar="OUT", help="the file to write; its extension picks the format")
+    p.add_argument("--resolution", type=_positive_float, metavar="R",
+                   help="set the resolution of the written map (metres per cell)")
+    p.add_argument("--overwrite", action="store_true", help="replace OUT if it exists")
+
+
+@command("convert", help="convert a map between formats (by file extension)", args=_convert_args)
+def cmd_convert(args) -> int:
+    out = Path(args.output)
+    if out.exists() and not args.overwrite:
+        raise FileExistsError(errno.EEXIST, "already exists (pass --overwrite to replace it)", str(out))
+    grid = resolve_map(args.input)
+    if args.resolution is not None:
+        grid = grid.replace(resolution=args.resolution)
+    save_map(grid, out, overwrite=args.overwrite)
+    print(f"wrote {out} ({grid.width} x {grid.height} cells, {grid.resolution:g} m/cell)")
+    return EXIT_OK
+
+
+# --------------------------------------------------------------------------- maps
+def _maps_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--json", action="store_true", help="print machine-readable JSON instead of a table")
+
+
+@command("maps", help="list the bundled maps", args=_maps_args)
+def cmd_maps(args) -> int:
+    entries = [maps.describe(name) for name in maps.names()]
+    if args.json:
+        _print_json([{**e, "start": list(e["start"]), "goal": list(e["goal"])} for e in entries])
+        return EXIT_OK
+    table = [("name", "size", "start", "goal", "description")]
+    table += [(e["name"], f"{e['width']}x{e['height']}", _fmt_cell(e["start"]), _fmt_cell(e["goal"]),
+               e["description"]) for e in entries]
+    widths = [max(len(row[i]) for row in table) for i in range(4)]
+    for row in table:
+        print("  ".join(cell.ljust(w) for cell, w in zip(row[:4], widths, strict=True)) + "  " + row[4])
+    return EXIT_OK
+
+
+# --------------------------------------------------------------------------- demo
+def run_demo(out_dir: str | os.PathLike) -> list[Path]:
+    """Write the demo figures into ``out_dir`` (created if needed) and return their paths.
+
+    For now: one PNG per bundled map with its default start and goal. Extend this function to add more
+    figures (planned paths, smoothing, DWA runs)."""
+    from ibjps.viz import save_map_png
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name in maps.names():
+        grid = maps.bundled(name)
+        start, goal = maps.default_query(name)
+        info = maps.describe(name)
+        title = f"{name}: {grid.width}x{grid.height} complex environment ({info['paper_figure']})"
+        written.append(save_map_png(grid, out_dir / f"{name}.png", start=start, goal=goal, title=title))
+    return written
+
+
+def _demo_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--out", default="ibjps-demo", metavar="DIR",
+                   help="directory for the figures (default: ./ibjps-demo)")
+
+
+@command("demo", help="draw the bundled maps into PNG files", args=_demo_args)
+def cmd_demo(args) -> int:
+    paths = run_demo(args.out)
+    print(f"wrote {len(paths)} files to {Path(args.out).resolve()}:")
+    for p in paths:
+        print(f"  {p}")
+    return EXIT_OK
+
+
+# --------------------------------------------------------------------------- entry point
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog=PROG, description="I-BJPS path planning on occupancy grids.")
+    parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
+    parser.add_argument("--traceback", action="store_true",
+                        help="show the Python traceback of an error (for debugging)")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for cmd in COMMANDS.values():
+        p = sub.add_parser(cmd.name, help=cmd.help, description=cmd.description or cmd.help)
+        cmd.args(p)
+        p.set_defaults(_run=cmd.run)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the ``ibjps`` command line; returns the exit code (0 ok, 2 user error)."""
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser()
+    args = None
+    try:
+        args = parser.parse_args(argv)
+        code = args._run(args)
+        return EXIT_OK if code is None else int(code)
+    except SystemExit as exc:  # --help / --version
+        return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:  # e.g. `ibjps maps | head -1`
+        try:
+            sys.stdout = open(os.devnull, "w")  # silence the flush at interpreter exit
+        except OSError:
+            pass
+        return EXIT_OK
+    except Exception as exc:
+        message = user_error_message(exc)
+        if message is None or (args is not None and args.traceback) or "--traceback" in argv:
+            raise
+        print(f"{PROG}: error: {message}", file=sys.stderr)
+        return EXIT_USER_ERROR
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,184 @@
+"""The ibjps command line (ibjps.cli), run in-process through main() and once as `python -m ibjps`."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+import ibjps
+from ibjps import cli, maps
+
+
+def run(capsys, *argv):
+    code = cli.main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def assert_user_error(code, err, *fragments):
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith("ibjps: error: ")
+    assert "Traceback" not in err
+    for f in fragments:
+        assert f in lines[0]
+
+
+def test_version(capsys):
+    code, out, _ = run(capsys, "--version")
+    assert code == 0
+    assert out.strip() == f"ibjps {ibjps.__version__}"
+
+
+@pytest.mark.parametrize("cmd", [[], *([name] for name in cli.COMMANDS)])
+def test_help_on_every_command(capsys, cmd):
+    code, out, _ = run(capsys, *cmd, "--help")
+    assert code == 0
+    assert out.startswith("usage: ibjps")
+
+
+def test_base_commands_registered():
+    assert {"info", "convert", "maps", "demo"} <= set(cli.COMMANDS)
+
+
+def test_no_command_is_a_usage_error(capsys):
+    code, _, err = run(capsys)
+    assert_user_error(code, err)
+
+
+def test_maps_lists_bundled(capsys):
+    code, out, _ = run(capsys, "maps")
+    assert code == 0
+    for name in maps.names():
+        start, goal = maps.default_query(name)
+        line = next(line for line in out.splitlines() if line.startswith(name))
+        assert f"({start[0]}, {start[1]})" in line and f"({goal[0]}, {goal[1]})" in line
+    code, out, _ = run(capsys, "maps", "--json")
+    assert [m["name"] for m in json.loads(out)] == maps.names()
+
+
+def test_info_bundled_text(capsys):
+    code, out, _ = run(capsys, "info", "complex30")
+    assert code == 0
+    assert "30 x 30 cells" in out
+    assert "1 m/cell" in out
+    assert "components:  1" in out
+
+
+def test_info_bundled_json(capsys):
+    code, out, _ = run(capsys, "info", "complex30", "--json")
+    assert code == 0
+    doc = json.loads(out)
+    grid = maps.bundled("complex30")
+    assert (doc["width"], doc["height"]) == (30, 30)
+    assert doc["resolution"] == 1.0
+    assert doc["free_share"] == pytest.approx(grid.free_share, abs=1e-6)
+    assert doc["components"] == 1 and doc["largest_component"] == doc["free_cells"]
+    assert doc["bounds_m"] == [0.0, 0.0, 30.0, 30.0]
+    assert doc["origin"] == [0.0, 0.0, 0.0]
+    start, goal = maps.default_query("complex30")
+    assert doc["default_query"] == {"start": list(start), "goal": list(goal)}
+
+
+def test_demo_writes_pngs(capsys, tmp_path):
+    out_dir = tmp_path / "demo"
+    code, out, _ = run(capsys, "demo", "--out", str(out_dir))
+    assert code == 0
+    pngs = sorted(out_dir.glob("*.png"))
+    assert [p.stem for p in pngs] == maps.names()
+    for p in pngs:
+        assert p.stat().st_size > 1000
+        assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+        assert str(p) in out
+
+
+def test_run_demo_returns_paths(tmp_path):
+    paths = cli.run_demo(tmp_path)
+    assert len(paths) == 3 and all(p.is_file() for p in paths)
+
+
+def test_missing_file(capsys, tmp_path):
+    missing = tmp_path / "nope.map"
+    code, _, err = run(capsys, "info", str(missing))
+    assert_user_error(code, err, "nope.map")
+
+
+def test_unknown_bundled_name(capsys):
+    code, _, err = run(capsys, "info", "complex31")
+    assert_user_error(code, err, "complex31", "complex30")
+
+
+def test_bad_option(capsys):
+    code, _, err = run(capsys, "info", "complex30", "--no-such-option")
+    assert_user_error(code, err, "--no-such-option")
+
+
+def test_bad_resolution(capsys, tmp_path):
+    code, _, err = run(capsys, "convert", "complex30", str(tmp_path / "x.map"), "--resolution", "-1")
+    assert_user_error(code, err, "--resolution")
+
+
+def test_convert_refuses_overwrite(capsys, tmp_path):
+    out = tmp_path / "out.map"
+    out.write_text("keep me")
+    code, _, err = run(capsys, "convert", "complex30", str(out))
+    assert_user_error(code, err, "--overwrite")
+    assert out.read_text() == "keep me"
+
+
+def test_error_mapping_is_one_line():
+    err = ibjps.MapFormatError("m.map", "bad\nheader", line=3)
+    assert cli.user_error_message(err) == "m.map:3: bad header"
+    assert cli.user_error_message(FileNotFoundError(2, "no such file", "x.map")) == "x.map: no such file"
+    assert cli.user_error_message(ibjps.CellError("start (1, 2) is inside an obstacle"))
+    assert cli.user_error_message(RuntimeError("a bug")) is None
+
+
+# ----------------------------------------------------------------- these need ibjps.load_map / save_map
+def test_bad_extension(capsys, tmp_path):
+    bad = tmp_path / "map.xyz"
+    bad.write_text("whatever")
+    code, _, err = run(capsys, "info", str(bad))
+    assert_user_error(code, err)
+
+
+def test_bad_output_extension(capsys, tmp_path):
+    code, _, err = run(capsys, "convert", "complex30", str(tmp_path / "out.xyz"))
+    assert_user_error(code, err)
+
+
+def test_malformed_map_file(capsys, tmp_path):
+    bad = tmp_path / "broken.map"
+    bad.write_text("type octile\nheight 3\nwidth 3\nmap\n...\n")
+    code, _, err = run(capsys, "info", str(bad))
+    assert_user_error(code, err, "broken.map")
+
+
+def test_convert_roundtrip_and_info(capsys, tmp_path):
+    out = tmp_path / "c30.map"
+    code, _, err = run(capsys, "convert", "complex30", str(out), "--resolution", "0.05")
+    assert code == 0, err
+    code, text, _ = run(capsys, "info", str(out), "--json")
+    assert code == 0
+    doc = json.loads(text)
+    assert (doc["width"], doc["height"]) == (30, 30)
+    assert doc["free_cells"] == int(maps.bundled("complex30").free.sum())
+    code, _, err = run(capsys, "convert", str(out), str(out), "--overwrite")
+    assert code == 0, err
+
+
+# ----------------------------------------------------------------- as a separate process
+def test_python_m_ibjps():
+    proc = subprocess.run([sys.executable, "-m", "ibjps", "--version"], capture_output=True, text=True,
+                          timeout=120)
+    assert proc.returncode == 0
+    assert proc.stdout.strip() == f"ibjps {ibjps.__version__}"
+    proc = subprocess.run([sys.executable, "-m", "ibjps", "info", "no-such-map"], capture_output=True,
+                          text=True, timeout=120)
+    assert proc.returncode == 2
+    assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
+    assert proc.stderr.startswith("ibjps: error: ")
