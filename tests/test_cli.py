@@ -182,3 +182,21 @@ def test_python_m_ibjps():
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1 and "Traceback" not in proc.stderr
     assert proc.stderr.startswith("ibjps: error: ")
+
+
+# ----------------------------------------------------------------- the map figure behind `demo`
+def test_draw_map_orientation_and_markers():
+    from ibjps.viz import draw_map
+
+    grid = maps.bundled("complex30")
+    start, goal = maps.default_query("complex30")
+    ax = draw_map(grid, start=start, goal=goal, title="t")
+    assert ax.get_ylim() == (29.5, -0.5)  # row 0 at the top
+    assert ax.get_xlim() == (-0.5, 29.5)
+    (image,) = ax.get_images()
+    assert image.get_array().shape == (30, 30)
+    markers = {line.get_marker(): line.get_xydata().tolist() for line in ax.get_lines()}
+    assert markers == {"o": [list(start)], "*": [list(goal)]}
+    assert ax.get_title() == "t"
+    if "matplotlib.pyplot" in sys.modules:  # nothing was opened through pyplot
+        assert not sys.modules["matplotlib.pyplot"].get_fignums()
