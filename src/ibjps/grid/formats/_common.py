@@ -40,8 +40,7 @@ def read_text(path: Path, what: str) -> str:
     if not data.strip():
         raise MapFormatError(path, f"empty file (expected {what})")
     if b"\x00" in data:
-        line = data.count(b"\n", 0, data.index(b"\x00")) + 1
-        raise MapFormatError(path, f"binary data (NUL byte), not {what}", line=line)
+        raise MapFormatError(path, f"binary data (NUL bytes), not {what}")
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:

@@ -38,7 +38,9 @@ def read_image(path, max_cells, convert, what: str = "an image"):
             warnings.simplefilter("ignore", Image.DecompressionBombWarning)
             img = Image.open(path)
     except Image.DecompressionBombError as exc:
-        raise MapFormatError(path, f"image is far too large to be a map ({exc})") from None
+        # Pillow's own guard fires above ~179 M pixels, beyond our cell limit anyway
+        limit = _common.max_cells_option(max_cells)
+        raise MapFormatError(path, f"image exceeds the limit of {limit} cells ({exc})") from None
     except _DECODE_ERRORS as exc:
         raise MapFormatError(path, f"cannot read as {what}: {exc}") from None
     with img:
