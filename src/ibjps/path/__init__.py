@@ -1,0 +1,1 @@
+"""Path post-processing: line of sight, pruning, smoothing, metrics."""

@@ -1,0 +1,108 @@
+"""Line of sight between cell centres, and the dense cells a segment passes through.
+
+Line of sight (used by pruning, Sec. 3.2): the straight segment between the two cell centres touches no
+blocked cell's *closed* square. Where the segment passes exactly through a cell corner, the two other cells
+sharing that corner are touched too, so both must be free: for 8-direction moves this is exactly the
+no-corner-cutting rule. The traversal is exact (integer arithmetic, no sampling).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def los_padded(pas, Wp, ax, ay, bx, by):
+    """Line of sight on a padded grid (``pas[(y+1)*Wp + x+1] != 0`` = free) between map cells a and b."""
+    dx = bx - ax
+    dy = by - ay
+    sx = (dx > 0) - (dx < 0)
+    sy = (dy > 0) - (dy < 0)
+    nx = abs(dx)
+    ny = abs(dy)
+    x = ax
+    y = ay
+    if pas[(y + 1) * Wp + x + 1] == 0:
+        return False
+    ix = 0  # vertical grid lines crossed so far
+    iy = 0  # horizontal grid lines crossed so far
+    while ix < nx or iy < ny:
+        # the next vertical line is crossed at t = (2 ix + 1) / (2 nx), the next horizontal at (2 iy + 1) / (2 ny)
+        if iy >= ny:
+            c = -1
+        elif ix >= nx:
+            c = 1
+        else:
+            lhs = (2 * ix + 1) * ny
+            rhs = (2 * iy + 1) * nx
+            c = -1 if lhs < rhs else (1 if lhs > rhs else 0)
+        if c < 0:
+            x += sx
+            ix += 1
+        elif c > 0:
+            y += sy
+            iy += 1
+        else:  # exactly through a corner: the two side cells touch the segment
+            if pas[(y + 1) * Wp + x + sx + 1] == 0 or pas[(y + sy + 1) * Wp + x + 1] == 0:
+                return False
+            x += sx
+            y += sy
+            ix += 1
+            iy += 1
+        if pas[(y + 1) * Wp + x + 1] == 0:
+            return False
+    return True
+
+
+@njit(cache=True)
+def segment_cells(ax, ay, bx, by):
+    """The cells whose squares the open segment between cell centres a and b passes through, in order
+    (an exact corner crossing steps diagonally). Returns an (n, 2) int64 array including a and b."""
+    dx = bx - ax
+    dy = by - ay
+    sx = (dx > 0) - (dx < 0)
+    sy = (dy > 0) - (dy < 0)
+    nx = abs(dx)
+    ny = abs(dy)
+    out = np.empty((nx + ny + 1, 2), dtype=np.int64)
+    x = ax
+    y = ay
+    out[0, 0] = x
+    out[0, 1] = y
+    n = 1
+    ix = 0
+    iy = 0
+    while ix < nx or iy < ny:
+        if iy >= ny:
+            c = -1
+        elif ix >= nx:
+            c = 1
+        else:
+            lhs = (2 * ix + 1) * ny
+            rhs = (2 * iy + 1) * nx
+            c = -1 if lhs < rhs else (1 if lhs > rhs else 0)
+        if c <= 0:
+            x += sx
+            ix += 1
+        if c >= 0:
+            y += sy
+            iy += 1
+        out[n, 0] = x
+        out[n, 1] = y
+        n += 1
+    return out[:n].copy()
+
+
+def padded_passable(blocked: np.ndarray) -> np.ndarray:
+    """The flat uint8 passability array with a ring of blocked cells, as every kernel uses it."""
+    h, w = blocked.shape
+    pas = np.zeros((h + 2, w + 2), dtype=np.uint8)
+    pas[1:-1, 1:-1] = ~blocked
+    return pas.ravel()
+
+
+def line_of_sight(grid, a, b) -> bool:
+    """Whether cells ``a`` and ``b`` of ``grid`` (a GridMap) see each other (see module docstring)."""
+    pas = padded_passable(grid.blocked)
+    return bool(los_padded(pas, grid.width + 2, int(a[0]), int(a[1]), int(b[0]), int(b[1])))

@@ -1,0 +1,113 @@
+"""Global planning: ``Planner`` (a map plus reusable search buffers) and ``plan`` (one-off queries).
+
+A query is: resolve the preset (:mod:`ibjps.search.presets`), run the compiled search
+(:mod:`ibjps.search.engine`), extract the waypoints, and prune them when asked (:mod:`ibjps.path.prune`).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ibjps.grid.gridmap import GridMap
+from ibjps.path.los import padded_passable
+from ibjps.path.metrics import path_length, turning_points
+from ibjps.path.prune import prune_padded
+from ibjps.search import engine
+from ibjps.search.presets import SearchConfig, resolve
+from ibjps.search.result import PlanResult
+from ibjps.search.state import C_EXPANDED, C_GENERATED, STATUS_POOL_FULL, new_pool, new_state, state_nbytes
+
+_POLICY_CODES = {"neighbours": engine.POLICY_NEIGHBOURS, "jumps": engine.POLICY_JUMPS}
+
+
+class Planner:
+    """Holds a map and the search buffers so that repeated queries on it do not reallocate.
+
+    Starting a query costs O(1) (per-cell state is stamped with a query counter); the node pools grow on
+    demand. A Planner is not thread-safe: use one per thread or process.
+    """
+
+    def __init__(self, grid: GridMap, initial_capacity: int = 4096):
+        if not isinstance(grid, GridMap):
+            raise TypeError(f"Planner needs a GridMap, got {type(grid).__name__}")
+        self.grid = grid
+        self._Wp = grid.width + 2
+        self._pas = padded_passable(grid.blocked)
+        n_pad = self._pas.size
+        self._capacity = max(16, min(int(initial_capacity), n_pad))
+        self._S = new_state(n_pad, self._capacity)
+
+    # ------------------------------------------------------------------ memory
+    def search_state_bytes(self) -> dict:
+        """Bytes held for searching: per-cell state, node pools, and the padded passability grid."""
+        per_cell, pools = state_nbytes(self._S)
+        return {"per_cell_state": per_cell, "node_pools": pools, "grid": int(self._pas.nbytes),
+                "cells": self.grid.n_cells}
+
+    def _grow(self):
+        self._capacity = min(self._capacity * 2, self._pas.size)
+        self._S = self._S[:2] + new_pool(self._capacity) + self._S[9:]
+
+    # ------------------------------------------------------------------ queries
+    def plan(self, start, goal, algorithm: str = "ibjps", *, heuristic=None, weight=None, prune=None,
+             corner_cutting=None, meet=None, bidirectional=None) -> PlanResult:
+        """Plan from ``start`` to ``goal`` (cells ``(x, y)``); see :mod:`ibjps.search.presets`.
+
+        Raises :class:`ibjps.CellError` (a ``ValueError``) when start or goal is off the map or blocked;
+        an unreachable goal is ``found=False``.
+        """
+        cfg = resolve(algorithm, heuristic=heuristic, weight=weight, prune=prune,
+                      corner_cutting=corner_cutting, meet=meet, bidirectional=bidirectional)
+        start = self.grid.check_cell(start, "start")
+        goal = self.grid.check_cell(goal, "goal")
+        return self.run(start, goal, cfg)
+
+    def run(self, start: tuple[int, int], goal: tuple[int, int], cfg: SearchConfig) -> PlanResult:
+        """Run a resolved configuration between checked cells."""
+        Wp = self._Wp
+        s_idx = (start[1] + 1) * Wp + start[0] + 1
+        g_idx = (goal[1] + 1) * Wp + goal[0] + 1
+        if s_idx == g_idx:
+            return self._result(cfg, start, goal, np.array([start], dtype=np.int64),
+                                True, 0, 0, 1, 0.0, np.array([start]))
+        hk, wmode, wconst = cfg.kernel_args()
+        policy = _POLICY_CODES[cfg.policy]
+        while True:
+            t0 = time.perf_counter()
+            status = engine.search(self._S, self._pas, Wp, s_idx, g_idx, policy, cfg.bidirectional,
+                                   cfg.meet == "first", cfg.corner_cutting, hk, wmode, wconst)
+            elapsed = time.perf_counter() - t0
+            if status != STATUS_POOL_FULL:
+                break
+            self._grow()
+        cnt = self._S[9]
+        path_idx = engine.extract_path(self._S, Wp)
+        found = path_idx.size > 0
+        wps = np.stack([path_idx % Wp - 1, path_idx // Wp - 1], axis=1) if found else np.empty((0, 2), np.int64)
+        open_idx = np.concatenate([engine.touched_cells(self._S, 0), engine.touched_cells(self._S, 1)])
+        open_cells = np.stack([open_idx % Wp - 1, open_idx // Wp - 1], axis=1)
+        return self._result(cfg, start, goal, wps, found,
+                            int(cnt[C_EXPANDED] + cnt[C_EXPANDED + 1]),
+                            int(cnt[C_GENERATED] + cnt[C_GENERATED + 1]),
+                            int(engine.count_jump_points(self._S)), elapsed, open_cells)
+
+    def _result(self, cfg, start, goal, raw, found, expanded, generated, jump_points, elapsed, open_cells):
+        wps = raw
+        if found and cfg.prune:
+            wps = prune_padded(self._pas, self._Wp, np.ascontiguousarray(raw, dtype=np.int64))
+        length = path_length(wps) if found else float("inf")
+        return PlanResult(
+            found=found, waypoints=wps, length=length, length_m=length * self.grid.resolution,
+            nodes_expanded=expanded, nodes_generated=generated, jump_points=jump_points,
+            turning_points=turning_points(wps) if found else 0, search_time_s=elapsed,
+            algorithm=cfg.name, options=cfg.options(), guaranteed_optimal=cfg.guaranteed_optimal,
+            raw_waypoints=raw, open_cells=open_cells, start=tuple(start), goal=tuple(goal),
+        )
+
+
+def plan(grid: GridMap, start, goal, algorithm: str = "ibjps", **options) -> PlanResult:
+    """Plan one query on ``grid`` (see :meth:`Planner.plan`). For many queries on one map, keep a
+    :class:`Planner`: it reuses its buffers."""
+    return Planner(grid).plan(start, goal, algorithm, **options)

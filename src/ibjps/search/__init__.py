@@ -1,0 +1,1 @@
+"""Global search: one compiled loop, expansion policies, heuristics and presets."""
