@@ -10,6 +10,9 @@ from ibjps.errors import CellError, MapFormatError
 from ibjps.grid import GridMap
 from ibjps.grid.formats import load_map, save_map
 from ibjps.grid.formats.scenarios import Scenario, load_scenarios
+from ibjps.planner import Planner, plan
+from ibjps.search.presets import algorithm_names
+from ibjps.search.result import PlanResult
 
 __all__ = [
     "__version__",
@@ -18,6 +21,10 @@ __all__ = [
     "MapFormatError",
     "Scenario",
     "load_map",
+    "plan",
+    "Planner",
+    "PlanResult",
+    "algorithm_names",
     "load_scenarios",
     "save_map",
 ]
