@@ -4,6 +4,7 @@ The public API lives here; everything else is reachable through its layer (``ibj
 ``ibjps.search``, ``ibjps.path``, ...).
 """
 
+from ibjps import _numba_cache  # noqa: F401  (first: sets the kernel cache before any kernel is defined)
 from ibjps import maps as maps
 from ibjps._version import __version__
 from ibjps.errors import CellError, MapFormatError

@@ -15,6 +15,7 @@ from ibjps.path.los import padded_passable
 from ibjps.path.metrics import path_length, turning_points
 from ibjps.path.prune import prune_padded
 from ibjps.search import engine
+from ibjps.search.bitscan import build_bitsets
 from ibjps.search.presets import SearchConfig, resolve
 from ibjps.search.result import PlanResult
 from ibjps.search.state import C_EXPANDED, C_GENERATED, STATUS_POOL_FULL, new_pool, new_state, state_nbytes
@@ -35,6 +36,8 @@ class Planner:
         self.grid = grid
         self._Wp = grid.width + 2
         self._pas = padded_passable(grid.blocked)
+        rows, cols = build_bitsets(self._pas, grid.height + 2, self._Wp)
+        self._M = (self._pas, rows, cols)  # the map as the kernels read it
         n_pad = self._pas.size
         self._capacity = max(16, min(int(initial_capacity), n_pad))
         self._S = new_state(n_pad, self._capacity)
@@ -43,7 +46,8 @@ class Planner:
     def search_state_bytes(self) -> dict:
         """Bytes held for searching: per-cell state, node pools, and the padded passability grid."""
         per_cell, pools = state_nbytes(self._S)
-        return {"per_cell_state": per_cell, "node_pools": pools, "grid": int(self._pas.nbytes),
+        grid_bytes = sum(int(a.nbytes) for a in self._M)
+        return {"per_cell_state": per_cell, "node_pools": pools, "grid": grid_bytes,
                 "cells": self.grid.n_cells}
 
     def _grow(self):
@@ -76,7 +80,7 @@ class Planner:
         policy = _POLICY_CODES[cfg.policy]
         while True:
             t0 = time.perf_counter()
-            status = engine.search(self._S, self._pas, Wp, s_idx, g_idx, policy, cfg.bidirectional,
+            status = engine.search(self._S, self._M, Wp, s_idx, g_idx, policy, cfg.bidirectional,
                                    cfg.meet == "first", cfg.corner_cutting, hk, wmode, wconst)
             elapsed = time.perf_counter() - t0
             if status != STATUS_POOL_FULL:

@@ -43,14 +43,14 @@ POLICY_JUMPS = 1
 
 
 @njit(cache=True)
-def _expand(S, pas, Wp, policy, d, slot, target, corner_cut, bidir, hk, wmode, wconst, d_sg):
+def _expand(S, M, Wp, policy, d, slot, target, corner_cut, bidir, hk, wmode, wconst, d_sg):
     if policy == POLICY_JUMPS:
-        return expand_jumps(S, pas, Wp, d, slot, target, corner_cut, bidir, hk, wmode, wconst, d_sg)
-    return expand_neighbours(S, pas, Wp, d, slot, target, corner_cut, bidir, hk, wmode, wconst, d_sg)
+        return expand_jumps(S, M, Wp, d, slot, target, corner_cut, bidir, hk, wmode, wconst, d_sg)
+    return expand_neighbours(S, M, Wp, d, slot, target, corner_cut, bidir, hk, wmode, wconst, d_sg)
 
 
 @njit(cache=True)
-def search(S, pas, Wp, start, goal, policy, bidir, meet_first, corner_cut, hk, wmode, wconst):
+def search(S, M, Wp, start, goal, policy, bidir, meet_first, corner_cut, hk, wmode, wconst):
     """Run one query between padded indices ``start`` and ``goal`` (both free, distinct).
 
     Returns ``STATUS_DONE`` (the result, found or not, is in ``S``) or ``STATUS_POOL_FULL``.
@@ -90,7 +90,7 @@ def search(S, pas, Wp, start, goal, policy, bidir, meet_first, corner_cut, hk, w
             cnt[C_MEET_REF + 1] = -1
             break
         target = goal if d == 0 else start
-        if _expand(S, pas, Wp, policy, d, slot, target, corner_cut, bidir, hk, wmode, wconst, d_sg) < 0:
+        if _expand(S, M, Wp, policy, d, slot, target, corner_cut, bidir, hk, wmode, wconst, d_sg) < 0:
             return STATUS_POOL_FULL
     return STATUS_DONE
 
@@ -160,7 +160,7 @@ def count_jump_points(S):
     nb = cnt[C_POOL + 1]
     both = 0
     for k in range(nb):
-        r = ref[0, pcell[1, k]]
+        r = ref[pcell[1, k], 0]
         if r >= 0 and (r & 1) == 0:
             both += 1
     return nf + nb - both

@@ -29,8 +29,9 @@ def diagonal_ok(pas, i, sx, sy, corner_cut):
 
 
 @njit(cache=True)
-def expand_neighbours(S, pas, Wp, d, slot, target, corner_cut, bidir, hk, wmode, wconst, d_sg):
+def expand_neighbours(S, M, Wp, d, slot, target, corner_cut, bidir, hk, wmode, wconst, d_sg):
     """Offer every legal neighbour of node ``slot``; returns -1 when the pool is full, else 0."""
+    pas = M[0]
     i = S[2][d, slot]
     g = S[6][d, slot]
     for k in range(8):

@@ -8,7 +8,7 @@ Per cell (the only state that scales with the map, 10 bytes per cell):
 * ``stamp[i]`` (uint16): the query in which the cell's references were last written. A cell whose stamp is
   not the current one is treated as untouched, so starting a new query costs O(1), not O(map); the whole
   array is cleared only when the 16-bit counter wraps, once every 65,535 queries.
-* ``ref[d, i]`` (int32) for direction ``d`` (0 = forward from the start, 1 = backward from the goal):
+* ``ref[i, d]`` (int32) for direction ``d`` (0 = forward from the start, 1 = backward from the goal):
   ``-1`` untouched, ``2 * slot`` when the cell is node ``slot`` of that direction's pool, ``2 * slot + 1``
   when a jump of that direction *scanned* the cell, starting from node ``slot``. A scanned cell's cost is
   then ``g[slot] + octile(slot's cell, cell)`` because every jump runs diagonally first and straight after,
@@ -51,7 +51,7 @@ def new_state(n_cells_padded: int, capacity: int):
     """Allocate the search state for a padded grid of ``n_cells_padded`` cells and ``capacity`` nodes per
     direction."""
     stamp = np.zeros(n_cells_padded, dtype=np.uint16)
-    ref = np.full((2, n_cells_padded), -1, dtype=np.int32)
+    ref = np.full((n_cells_padded, 2), -1, dtype=np.int32)  # both directions of a cell side by side
     return (stamp, ref) + new_pool(capacity) + (np.zeros(16, dtype=np.int64), np.zeros(2, dtype=np.float64))
 
 
@@ -100,14 +100,14 @@ def touch(S, i):
     cur = np.uint16(cnt[C_STAMP])
     if stamp[i] != cur:
         stamp[i] = cur
-        ref[0, i] = -1
-        ref[1, i] = -1
+        ref[i, 0] = -1
+        ref[i, 1] = -1
 
 
 @njit(cache=True, inline="always")
 def get_ref(S, d, i):
     touch(S, i)
-    return S[1][d, i]
+    return S[1][i, d]
 
 
 # ----------------------------------------------------------------------------- binary heap
@@ -221,7 +221,7 @@ def add_or_improve(S, d, cell, g, h, parent):
     pclosed[d, slot] = 0
     pg[d, slot] = g
     pf[d, slot] = g + h
-    ref[d, cell] = 2 * slot
+    ref[cell, d] = 2 * slot
     heap_push(S, d, slot)
     return slot
 
@@ -248,28 +248,39 @@ def ref_cost(S, d, r, cell, Wp):
 
 
 @njit(cache=True)
+def _meeting(S, d, cell, r_own, r_other, Wp):
+    total = ref_cost(S, d, r_own, cell, Wp) + ref_cost(S, 1 - d, r_other, cell, Wp)
+    if total < S[10][0] - EPS:
+        cnt = S[9]
+        S[10][0] = total
+        cnt[C_MEET_CELL] = cell
+        cnt[C_MEET_REF + d] = r_own
+        cnt[C_MEET_REF + 1 - d] = r_other
+
+
+@njit(cache=True, inline="always")
 def visit(S, d, cell, origin, Wp):
     """Record that a move or jump of direction ``d`` from node ``origin`` reached ``cell``, and check whether
-    the other direction has reached it too (a meeting of the two frontiers; keeps the cheapest)."""
-    ref = S[1]
-    r_own = get_ref(S, d, cell)
-    mine = 2 * origin + 1
+    the other direction has reached it too (a meeting of the two frontiers; the cheapest is kept).
+
+    The first scan of a direction to reach a cell keeps its mark (an earlier expansion, usually the cheaper
+    one); a node's own reference always wins. That only affects which meeting costs are seen, never the
+    optimality of the result (see :mod:`ibjps.search.engine`).
+    """
+    stamp, ref = S[0], S[1]
+    cur = np.uint16(S[9][C_STAMP])
+    if stamp[cell] != cur:  # first touch in this query: nobody else has been here
+        stamp[cell] = cur
+        ref[cell, d] = 2 * origin + 1
+        ref[cell, 1 - d] = -1
+        return
+    r_own = ref[cell, d]
     if r_own < 0:
-        ref[d, cell] = mine
-        r_own = mine
-    elif r_own & 1:
-        if ref_cost(S, d, mine, cell, Wp) < ref_cost(S, d, r_own, cell, Wp) - EPS:
-            ref[d, cell] = mine
-            r_own = mine
-    r_other = ref[1 - d, cell]
+        r_own = 2 * origin + 1
+        ref[cell, d] = r_own
+    r_other = ref[cell, 1 - d]
     if r_other >= 0:
-        total = ref_cost(S, d, r_own, cell, Wp) + ref_cost(S, 1 - d, r_other, cell, Wp)
-        if total < S[10][0] - EPS:
-            cnt = S[9]
-            S[10][0] = total
-            cnt[C_MEET_CELL] = cell
-            cnt[C_MEET_REF + d] = r_own
-            cnt[C_MEET_REF + 1 - d] = r_other
+        _meeting(S, d, cell, r_own, r_other, Wp)
 
 
 @njit(cache=True, inline="always")

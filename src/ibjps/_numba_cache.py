@@ -1,0 +1,43 @@
+"""Where numba caches the compiled kernels.
+
+numba's ``cache=True`` checks only the source file of the cached function itself, so a change in a kernel it
+calls from another module (state.py -> engine.py, say) would leave a stale, incompatible machine-code cache
+(wrong results or a crash). The cache directory is therefore keyed by the content of every module of the
+package that defines kernels: any edit of one, or an upgrade, starts a fresh cache (older ones are removed).
+A user's own ``NUMBA_CACHE_DIR`` wins.
+Must run before any ``@njit(cache=True)`` function is defined, so ``ibjps/__init__.py`` imports it first.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+from pathlib import Path
+
+
+def configure() -> None:
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        return
+    pkg = Path(__file__).resolve().parent
+    h = hashlib.sha1()
+    for f in sorted(pkg.rglob("*.py")):
+        data = f.read_bytes()
+        if b"@njit" in data:
+            h.update(str(f.relative_to(pkg)).encode() + b"\0" + data)
+    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "ibjps"
+    target = base / f"numba-{h.hexdigest()[:16]}"
+    try:
+        if not target.is_dir():
+            target.mkdir(parents=True, exist_ok=True)
+            for old in base.glob("numba-*"):
+                if old != target:
+                    shutil.rmtree(old, ignore_errors=True)
+    except OSError:
+        return  # unwritable home: numba falls back to its own locations
+    import numba
+
+    numba.config.CACHE_DIR = str(target)
+
+
+configure()

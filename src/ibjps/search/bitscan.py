@@ -1,0 +1,148 @@
+"""Block-based straight scans: 64 cells per step over bitsets of the free cells (Harabor & Grastien 2014).
+
+``rows[y, w]`` holds bit ``x & 63`` of word ``w = x >> 6`` set when padded cell ``(x, y)`` is free;
+``cols[x, w]`` is the same for the transposed grid, so vertical scans are row scans of ``cols``. A straight
+jump stops at the first cell that is blocked (a dead end) or has a forced neighbour; for a scan along line
+``L`` in direction ``+1`` the forced cells of the two side lines are, per movement model
+(see :mod:`ibjps.search.jumps`):
+
+* no corner cutting: side cell free and the side cell one step *behind* blocked;
+* corner cutting: side cell blocked and the side cell one step *ahead* free.
+
+Mirrored for direction ``-1``. Whole words of these conditions are computed with shifts, carrying the bit
+that crosses a word boundary from the neighbouring word.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+U64 = np.uint64
+_ONE = np.uint64(1)
+_ZERO = np.uint64(0)
+_SH63 = np.uint64(63)
+_DEBRUIJN = np.uint64(0x03F79D71B4CB0A89)
+
+
+def _debruijn_table():
+    t = np.zeros(64, dtype=np.int64)
+    for i in range(64):
+        t[((1 << i) * 0x03F79D71B4CB0A89 & (2**64 - 1)) >> 58] = i
+    return t
+
+
+_CTZ = _debruijn_table()
+
+
+@njit(cache=True, inline="always")
+def ctz(w):
+    """Index of the lowest set bit of a non-zero uint64."""
+    low = w & (~w + _ONE)
+    return _CTZ[np.int64((low * _DEBRUIJN) >> np.uint64(58))]
+
+
+@njit(cache=True, inline="always")
+def msb(w):
+    """Index of the highest set bit of a non-zero uint64."""
+    n = 0
+    if w >= np.uint64(1 << 32):
+        w >>= np.uint64(32)
+        n += 32
+    if w >= np.uint64(1 << 16):
+        w >>= np.uint64(16)
+        n += 16
+    if w >= np.uint64(1 << 8):
+        w >>= np.uint64(8)
+        n += 8
+    if w >= np.uint64(1 << 4):
+        w >>= np.uint64(4)
+        n += 4
+    if w >= np.uint64(1 << 2):
+        w >>= np.uint64(2)
+        n += 2
+    if w >= np.uint64(2):
+        n += 1
+    return n
+
+
+def build_bitsets(pas: np.ndarray, hp: int, wp: int) -> tuple[np.ndarray, np.ndarray]:
+    """Row and column bitsets of the free cells of a padded grid (one spare zero word at each end of a line,
+    so that carries never index out of bounds)."""
+    free = pas.reshape(hp, wp).astype(bool)
+
+    def pack(lines: np.ndarray) -> np.ndarray:
+        n, m = lines.shape
+        nw = (m + 63) // 64
+        padded = np.zeros((n, nw * 64), dtype=bool)
+        padded[:, :m] = lines
+        bits = np.packbits(padded.reshape(n, nw, 64), axis=2, bitorder="little")
+        words = bits.view("<u8").reshape(n, nw)
+        out = np.zeros((n, nw + 2), dtype=np.uint64)  # word w of a line is stored at index w + 1
+        out[:, 1:-1] = words
+        return out
+
+    return pack(free), pack(free.T.copy())
+
+
+@njit(cache=True, inline="always")
+def _word(bits, line, w):
+    return bits[line, w + 1]
+
+
+@njit(cache=True)
+def scan_line(bits, line, pos, direction, corner_cut):
+    """Scan line ``line`` of ``bits`` from ``pos`` (exclusive) in ``direction`` (+1/-1).
+
+    Returns ``p`` >= 0 when cell ``p`` has a forced neighbour (a jump point), or ``-(p + 1)`` when cell
+    ``p`` is the first blocked cell (the scan dies before it). The border is blocked, so a scan always ends.
+    """
+    w = pos >> 6
+    b = pos & 63
+    if direction > 0:
+        # positions strictly above b in the first word
+        mask = ~_ZERO << np.uint64(b) << _ONE if b < 63 else _ZERO
+        while True:
+            cur = _word(bits, line, w)
+            up = _word(bits, line - 1, w)
+            dn = _word(bits, line + 1, w)
+            if corner_cut:
+                up_next = (up >> _ONE) | (_word(bits, line - 1, w + 1) << _SH63)
+                dn_next = (dn >> _ONE) | (_word(bits, line + 1, w + 1) << _SH63)
+                forced = (~up & up_next) | (~dn & dn_next)
+            else:
+                up_prev = (up << _ONE) | (_word(bits, line - 1, w - 1) >> _SH63)
+                dn_prev = (dn << _ONE) | (_word(bits, line + 1, w - 1) >> _SH63)
+                forced = (up & ~up_prev) | (dn & ~dn_prev)
+            blocked = ~cur
+            stop = (blocked | forced) & mask
+            if stop != _ZERO:
+                p = ctz(stop)
+                if (blocked >> np.uint64(p)) & _ONE:
+                    return -(w * 64 + p + 1)
+                return w * 64 + p
+            w += 1
+            mask = ~_ZERO
+    else:
+        mask = (_ONE << np.uint64(b)) - _ONE
+        while True:
+            cur = _word(bits, line, w)
+            up = _word(bits, line - 1, w)
+            dn = _word(bits, line + 1, w)
+            if corner_cut:
+                up_next = (up << _ONE) | (_word(bits, line - 1, w - 1) >> _SH63)
+                dn_next = (dn << _ONE) | (_word(bits, line + 1, w - 1) >> _SH63)
+                forced = (~up & up_next) | (~dn & dn_next)
+            else:
+                up_prev = (up >> _ONE) | (_word(bits, line - 1, w + 1) << _SH63)
+                dn_prev = (dn >> _ONE) | (_word(bits, line + 1, w + 1) << _SH63)
+                forced = (up & ~up_prev) | (dn & ~dn_prev)
+            blocked = ~cur
+            stop = (blocked | forced) & mask
+            if stop != _ZERO:
+                p = msb(stop)
+                if (blocked >> np.uint64(p)) & _ONE:
+                    return -(w * 64 + p + 1)
+                return w * 64 + p
+            w -= 1
+            mask = ~_ZERO
