@@ -272,11 +272,18 @@ def report(meta, mem, comp, args) -> str:
         for label, r in (("cold (empty cache)", cold), ("warm cache", wb)):
             res = r.get("result") or {}
             fc = res.get("first_calls", {})
-            rows.append([label, f"{r['wall_s']:.2f}", f"{res.get('import_s', math.nan):.2f}"] +
+            rows.append([label, f"{r['wall_s']:.2f}", f"{res['import_s']:.2f}" if "import_s" in res else "-"] +
                         [f"{fc[a]['s']:.3f}" if a in fc else "-" for a in comp_algs(comp)] +
-                        ["ok" if r["rc"] == 0 else f"rc {r['rc']}: {r['stderr_tail'][-200:]}"])
+                        ["ok" if r["rc"] == 0 else f"exit {r['rc']}"])
         L += md_table(["process", "process wall s", "import s"] + [f"first {a} s" for a in comp_algs(comp)] +
                       ["status"], rows)
+        if cold["rc"] != 0 or wb["rc"] != 0:
+            L += ["", "**The start-up part failed** (the package did not import or plan in a fresh process; at "
+                  "the time "
+                  "of this run the search kernel was being edited), so no compile or warm-start figure is reported. "
+                  f"stderr: `{(cold['stderr_tail'] or wb['stderr_tail'])[-300:]}`", ""]
+            L += [f"Wall time of the whole run: {meta['elapsed_s']:.0f} s", ""]
+            return "\n".join(L)
         tw = [t["wall_s"] for t in comp["warm_target_runs"] if t["rc"] == 0]
         best = min(tw) if tw else math.nan
         med = sorted(tw)[len(tw) // 2] if tw else math.nan
