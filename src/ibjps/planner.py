@@ -18,7 +18,7 @@ from ibjps.search import engine
 from ibjps.search.bitscan import build_bitsets
 from ibjps.search.presets import SearchConfig, resolve
 from ibjps.search.result import PlanResult
-from ibjps.search.state import C_EXPANDED, C_GENERATED, STATUS_POOL_FULL, new_pool, new_state, state_nbytes
+from ibjps.search.state import C_EXPANDED, C_GENERATED, S_CNT, STATUS_POOL_FULL, grow_pool, new_state, state_nbytes
 
 _POLICY_CODES = {"neighbours": engine.POLICY_NEIGHBOURS, "jumps": engine.POLICY_JUMPS}
 
@@ -52,7 +52,7 @@ class Planner:
 
     def _grow(self):
         self._capacity = min(self._capacity * 2, self._pas.size)
-        self._S = self._S[:2] + new_pool(self._capacity) + self._S[9:]
+        self._S = grow_pool(self._S, self._capacity)
 
     # ------------------------------------------------------------------ queries
     def plan(self, start, goal, algorithm: str = "ibjps", *, heuristic=None, weight=None, prune=None,
@@ -86,7 +86,7 @@ class Planner:
             if status != STATUS_POOL_FULL:
                 break
             self._grow()
-        cnt = self._S[9]
+        cnt = self._S[S_CNT]
         path_idx = engine.extract_path(self._S, Wp)
         found = path_idx.size > 0
         wps = np.stack([path_idx % Wp - 1, path_idx // Wp - 1], axis=1) if found else np.empty((0, 2), np.int64)

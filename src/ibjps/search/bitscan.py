@@ -90,7 +90,7 @@ def _word(bits, line, w):
     return bits[line, w + 1]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def scan_line(bits, line, pos, direction, corner_cut):
     """Scan line ``line`` of ``bits`` from ``pos`` (exclusive) in ``direction`` (+1/-1).
 

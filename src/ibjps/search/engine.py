@@ -25,16 +25,23 @@ from ibjps.search.jumps import expand_jumps
 from ibjps.search.neighbours import expand_neighbours
 from ibjps.search.state import (
     C_EXPANDED,
-    C_HEAP,
     C_MEET_CELL,
     C_MEET_REF,
     C_POOL,
     EPS,
+    S_BEST,
+    S_CELLS,
+    S_CNT,
+    S_PCELL,
+    S_PCLOSED,
+    S_PG,
+    S_PPARENT,
     STATUS_DONE,
     STATUS_POOL_FULL,
     begin_query,
     heap_min_f,
     heap_pop,
+    heap_size,
     relax,
 )
 
@@ -42,28 +49,31 @@ POLICY_NEIGHBOURS = 0
 POLICY_JUMPS = 1
 
 
-@njit(cache=True)
-def _expand(S, M, Wp, policy, d, slot, target, corner_cut, bidir, hk, wmode, wconst, d_sg):
+@njit(cache=True, inline="always")
+def _expand(S, M, Wp, policy, d, slot, ix, iy, tx, ty, corner_cut, bidir, hk, wmode, wconst, d_sg):
     if policy == POLICY_JUMPS:
-        return expand_jumps(S, M, Wp, d, slot, target, corner_cut, bidir, hk, wmode, wconst, d_sg)
-    return expand_neighbours(S, M, Wp, d, slot, target, corner_cut, bidir, hk, wmode, wconst, d_sg)
+        return expand_jumps(S, M, Wp, d, slot, ix, iy, tx, ty, corner_cut, bidir, hk, wmode, wconst, d_sg)
+    return expand_neighbours(S, M, Wp, d, slot, ix, iy, tx, ty, corner_cut, bidir, hk, wmode, wconst, d_sg)
 
 
-@njit(cache=True)
+# The search allocates nothing, so it is compiled without numba's reference counting: with it, every array
+# taken from ``S`` inside the inlined helpers costs an atomic incref/decref pair, which made an expansion about
+# 7x slower (measured: 760 vs 107 ns per A* expansion on maze512-1-0).
+@njit(cache=True, _nrt=False)
 def search(S, M, Wp, start, goal, policy, bidir, meet_first, corner_cut, hk, wmode, wconst):
     """Run one query between padded indices ``start`` and ``goal`` (both free, distinct).
 
     Returns ``STATUS_DONE`` (the result, found or not, is in ``S``) or ``STATUS_POOL_FULL``.
     """
     begin_query(S)
-    cnt = S[9]
-    best = S[10]
+    cnt = S[S_CNT]
+    best = S[S_BEST]
     sy, sx = divmod(start, Wp)
     gy, gx = divmod(goal, Wp)
     d_sg = distance(hk, sx - gx, sy - gy)
-    relax(S, 0, start, 0.0, -1, goal, Wp, hk, wmode, wconst, d_sg)
+    relax(S, 0, start, sx, sy, 0.0, -1, gx, gy, hk, wmode, wconst, d_sg)
     if bidir:
-        relax(S, 1, goal, 0.0, -1, start, Wp, hk, wmode, wconst, d_sg)
+        relax(S, 1, goal, gx, gy, 0.0, -1, sx, sy, hk, wmode, wconst, d_sg)
     while True:
         if bidir:
             if best[0] < np.inf:
@@ -71,26 +81,27 @@ def search(S, M, Wp, start, goal, policy, bidir, meet_first, corner_cut, hk, wmo
                     break
                 if best[0] <= max(heap_min_f(S, 0), heap_min_f(S, 1)) + EPS:
                     break
-            nf = cnt[C_HEAP]
-            nb = cnt[C_HEAP + 1]
+            nf = heap_size(S, 0)
+            nb = heap_size(S, 1)
             if nf == 0 or nb == 0:
                 break  # one side exhausted without meeting: unreachable (a meeting would have U < inf)
             d = 0 if nf <= nb else 1  # expand the smaller frontier (Pohl's cardinality rule)
         else:
-            if cnt[C_HEAP] == 0:
+            if heap_size(S, 0) == 0:
                 break
             d = 0
         slot = heap_pop(S, d)
-        S[5][d, slot] = 1
+        S[S_PCLOSED][d, slot] = 1
         cnt[C_EXPANDED + d] += 1
-        if not bidir and S[2][0, slot] == goal:
-            best[0] = S[6][0, slot]
+        if not bidir and S[S_PCELL][0, slot] == goal:
+            best[0] = S[S_PG][0, slot]
             cnt[C_MEET_CELL] = goal
             cnt[C_MEET_REF] = 2 * slot
             cnt[C_MEET_REF + 1] = -1
             break
-        target = goal if d == 0 else start
-        if _expand(S, M, Wp, policy, d, slot, target, corner_cut, bidir, hk, wmode, wconst, d_sg) < 0:
+        iy, ix = divmod(S[S_PCELL][d, slot], Wp)
+        tx, ty = (gx, gy) if d == 0 else (sx, sy)
+        if _expand(S, M, Wp, policy, d, slot, ix, iy, tx, ty, corner_cut, bidir, hk, wmode, wconst, d_sg) < 0:
             return STATUS_POOL_FULL
     return STATUS_DONE
 
@@ -111,8 +122,8 @@ def _corner(o, c, Wp):
 @njit(cache=True)
 def extract_path(S, Wp):
     """The waypoints (padded indices, start to goal) of the last query's path; empty if none."""
-    cnt = S[9]
-    pcell, pparent = S[2], S[3]
+    cnt = S[S_CNT]
+    pcell, pparent = S[S_PCELL], S[S_PPARENT]
     meet = cnt[C_MEET_CELL]
     if meet < 0:
         return np.empty(0, dtype=np.int64)
@@ -152,15 +163,15 @@ def extract_path(S, Wp):
     return out[:n].copy()
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def count_jump_points(S):
     """Distinct cells that entered an open list of either direction in the last query."""
-    cnt, ref, pcell = S[9], S[1], S[2]
+    cnt, cells, pcell = S[S_CNT], S[S_CELLS], S[S_PCELL]
     nf = cnt[C_POOL]
     nb = cnt[C_POOL + 1]
     both = 0
     for k in range(nb):
-        r = ref[pcell[1, k], 0]
+        r = cells[pcell[1, k], 1]
         if r >= 0 and (r & 1) == 0:
             both += 1
     return nf + nb - both
@@ -169,4 +180,4 @@ def count_jump_points(S):
 @njit(cache=True)
 def touched_cells(S, d):
     """Cells of direction ``d``'s nodes in the last query (padded indices), for figures."""
-    return S[2][d, : S[9][C_POOL + d]].copy()
+    return S[S_PCELL][d, : S[S_CNT][C_POOL + d]].copy()

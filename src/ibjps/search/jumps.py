@@ -25,130 +25,134 @@ from numba import njit
 
 from ibjps.search.bitscan import scan_line
 from ibjps.search.neighbours import diagonal_ok
-from ibjps.search.state import octile_idx, relax, visit
+from ibjps.search.state import S_PCELL, S_PG, S_PPARENT, SQRT2, relax, visit
 
 
-@njit(cache=True)
-def jump_straight(S, M, Wp, i, step, side, target, corner_cut, record, d, origin):
-    """Scan from padded index ``i`` by ``step`` (+-1 or +-Wp; ``side`` is the perpendicular unit). Returns the
-    jump point's index or -1 when the scan runs into an obstacle. The scan itself is block-based
-    (:func:`ibjps.search.bitscan.scan_line`); with ``record`` the scanned cells are then walked one by one
-    and recorded for the bidirectional meeting test."""
-    y, x = divmod(i, Wp)
-    ty, tx = divmod(target, Wp)
-    if step == 1 or step == -1:
-        direction = step
-        line, pos, t_line, t_pos, unit = y, x, ty, tx, 1
-        r = scan_line(M[1], y, x, direction, corner_cut)
+@njit(cache=True, inline="always")
+def jump_straight(S, M, Wp, i, x, y, dx, dy, tx, ty, corner_cut, record, d, origin):
+    """Scan from padded cell ``i`` = ``(x, y)`` in the straight direction ``(dx, dy)``.
+
+    Returns the number of steps to the jump point, or -1 when the scan runs into an obstacle first. The scan
+    itself is block-based (:func:`ibjps.search.bitscan.scan_line`); with ``record`` the scanned cells are
+    then walked one by one and recorded for the bidirectional meeting test."""
+    if dy == 0:
+        direction, line, pos, t_line, t_pos, step = dx, y, x, ty, tx, dx
+        r = scan_line(M[1], y, x, dx, corner_cut)
     else:
-        direction = 1 if step > 0 else -1
-        line, pos, t_line, t_pos, unit = x, y, tx, ty, Wp
-        r = scan_line(M[2], x, y, direction, corner_cut)
+        direction, line, pos, t_line, t_pos, step = dy, x, y, tx, ty, dy * Wp
+        r = scan_line(M[2], x, y, dy, corner_cut)
     stop = r if r >= 0 else -r - 1
     if t_line == line and (t_pos - pos) * direction > 0 and (stop - t_pos) * direction >= 0:
-        end = target  # the target comes first (it is free, so it is never the blocked stop cell)
-        last = t_pos
+        n = (t_pos - pos) * direction  # the target comes first (it is free: never the blocked stop cell)
+        found = True
     elif r >= 0:
-        end = i + (stop - pos) * unit
-        last = stop
+        n = (stop - pos) * direction
+        found = True
     else:
-        end = -1
-        last = stop - direction
+        n = (stop - pos) * direction - 1
+        found = False
     if record:
         c = i
-        for _ in range((last - pos) * direction):
+        for _ in range(n):
             c += step
             visit(S, d, c, origin, Wp)
-    return end
+    return n if found else -1
 
 
-@njit(cache=True)
-def jump_diagonal(S, M, Wp, i, sx, sy, target, corner_cut, bidir, d, origin):
-    """Jump diagonally by ``sx`` (+-1) and ``sy`` (+-Wp). Returns the jump point's index or -1."""
+@njit(cache=True, inline="always")
+def jump_diagonal(S, M, Wp, i, x, y, dx, dy, tx, ty, corner_cut, record, d, origin):
+    """Jump diagonally from padded cell ``i`` = ``(x, y)`` by ``(dx, dy)``. Returns the number of diagonal
+    steps to the jump point or -1."""
     pas = M[0]
+    sx = dx
+    sy = dy * Wp
+    k = 0
     while True:
         if not diagonal_ok(pas, i, sx, sy, corner_cut):
             return -1
         i += sx + sy
-        if bidir:
+        x += dx
+        y += dy
+        k += 1
+        if record:
             visit(S, d, i, origin, Wp)
-        if i == target:
-            return i
+        if x == tx and y == ty:
+            return k
         if corner_cut and (
             (pas[i - sx] == 0 and pas[i - sx + sy] != 0) or (pas[i - sy] == 0 and pas[i + sx - sy] != 0)
         ):
-            return i
+            return k
         # the straight probes from a diagonal cell are not recorded: the diagonal cells are, and a cell of
         # such a probe is recorded once this diagonal cell, a jump point then, is expanded. That keeps the
         # bidirectional bookkeeping O(length) per jump instead of O(area swept).
-        if jump_straight(S, M, Wp, i, sx, Wp, target, corner_cut, False, d, origin) >= 0:
-            return i
-        if jump_straight(S, M, Wp, i, sy, 1, target, corner_cut, False, d, origin) >= 0:
-            return i
+        for probe in range(2):
+            if jump_straight(S, M, Wp, i, x, y, dx if probe == 0 else 0, dy if probe == 1 else 0, tx, ty,
+                             corner_cut, False, d, origin) >= 0:
+                return k
 
 
-@njit(cache=True)
-def _try(S, M, Wp, d, slot, i, g, dx, dy, target, corner_cut, bidir, hk, wmode, wconst, d_sg):
-    """Jump from node ``slot`` (at ``i``) in direction (dx, dy) and offer the jump point; -1 = pool full."""
+@njit(cache=True, inline="always")
+def _try(S, M, Wp, d, slot, i, ix, iy, g, dx, dy, tx, ty, corner_cut, bidir, hk, wmode, wconst, d_sg):
+    """Jump from node ``slot`` (at ``i`` = ``(ix, iy)``) in direction (dx, dy) and offer the jump point;
+    -1 = pool full."""
     if dx != 0 and dy != 0:
-        j = jump_diagonal(S, M, Wp, i, dx, dy * Wp, target, corner_cut, bidir, d, slot)
-    elif dx != 0:
-        j = jump_straight(S, M, Wp, i, dx, Wp, target, corner_cut, bidir, d, slot)
+        n = jump_diagonal(S, M, Wp, i, ix, iy, dx, dy, tx, ty, corner_cut, bidir, d, slot)
+        cost = n * SQRT2
     else:
-        j = jump_straight(S, M, Wp, i, dy * Wp, 1, target, corner_cut, bidir, d, slot)
-    if j < 0:
+        n = jump_straight(S, M, Wp, i, ix, iy, dx, dy, tx, ty, corner_cut, bidir, d, slot)
+        cost = float(n)
+    if n < 0:
         return 0
-    s = relax(S, d, j, g + octile_idx(i, j, Wp), slot, target, Wp, hk, wmode, wconst, d_sg)
-    if s < 0:
+    j = i + n * (dx + dy * Wp)
+    if relax(S, d, j, ix + n * dx, iy + n * dy, g + cost, slot, tx, ty, hk, wmode, wconst, d_sg) < 0:
         return -1
     if bidir:
         visit(S, d, j, slot, Wp)  # again, now that the jump point is a node with its (maybe better) g
     return 0
 
 
-@njit(cache=True)
-def expand_jumps(S, M, Wp, d, slot, target, corner_cut, bidir, hk, wmode, wconst, d_sg):
-    """Offer the jump points reachable from node ``slot`` in its unpruned directions; -1 = pool full."""
+@njit(cache=True, inline="always")
+def _bit(dx, dy):
+    return 1 << ((dy + 1) * 3 + dx + 1)
+
+
+@njit(cache=True, inline="always")
+def expand_jumps(S, M, Wp, d, slot, ix, iy, tx, ty, corner_cut, bidir, hk, wmode, wconst, d_sg):
+    """Offer the jump points reachable from node ``slot`` (at padded ``ix, iy``) in its unpruned directions;
+    -1 = pool full."""
     pas = M[0]
-    i = S[2][d, slot]
-    g = S[6][d, slot]
-    p = S[3][d, slot]
+    i = S[S_PCELL][d, slot]
+    p = S[S_PPARENT][d, slot]
+    # the directions to search, as a 3x3 bit mask indexed by (dy + 1) * 3 + dx + 1
     if p < 0:  # the root: every direction
-        for dx in (-1, 0, 1):
-            for dy in (-1, 0, 1):
-                if (dx != 0 or dy != 0) and _try(
-                    S, M, Wp, d, slot, i, g, dx, dy, target, corner_cut, bidir, hk, wmode, wconst, d_sg
-                ) < 0:
-                    return -1
-        return 0
-    iy, ix = divmod(i, Wp)
-    py, px = divmod(S[2][d, p], Wp)
-    dx = (ix > px) - (ix < px)
-    dy = (iy > py) - (iy < py)
-    r = 0
-    if dx != 0 and dy != 0:
-        r |= _try(S, M, Wp, d, slot, i, g, dx, 0, target, corner_cut, bidir, hk, wmode, wconst, d_sg)
-        r |= _try(S, M, Wp, d, slot, i, g, 0, dy, target, corner_cut, bidir, hk, wmode, wconst, d_sg)
-        r |= _try(S, M, Wp, d, slot, i, g, dx, dy, target, corner_cut, bidir, hk, wmode, wconst, d_sg)
-        if corner_cut:
-            if pas[i - dx] == 0 and pas[i - dx + dy * Wp] != 0:
-                r |= _try(S, M, Wp, d, slot, i, g, -dx, dy, target, corner_cut, bidir, hk, wmode, wconst, d_sg)
-            if pas[i - dy * Wp] == 0 and pas[i + dx - dy * Wp] != 0:
-                r |= _try(S, M, Wp, d, slot, i, g, dx, -dy, target, corner_cut, bidir, hk, wmode, wconst, d_sg)
-        return r
-    # straight: (dx, dy) is a unit step; (ox, oy) runs over the two perpendicular unit steps
-    r |= _try(S, M, Wp, d, slot, i, g, dx, dy, target, corner_cut, bidir, hk, wmode, wconst, d_sg)
-    step = dx + dy * Wp
-    for sgn in (-1, 1):
-        ox = sgn if dx == 0 else 0
-        oy = sgn if dy == 0 else 0
-        side = ox + oy * Wp
-        if corner_cut:
-            if pas[i + side] == 0 and pas[i + step + side] != 0:
-                r |= _try(S, M, Wp, d, slot, i, g, dx + ox, dy + oy, target, corner_cut, bidir, hk, wmode,
-                          wconst, d_sg)
-        elif pas[i - step + side] == 0 and pas[i + side] != 0:
-            r |= _try(S, M, Wp, d, slot, i, g, ox, oy, target, corner_cut, bidir, hk, wmode, wconst, d_sg)
-            r |= _try(S, M, Wp, d, slot, i, g, dx + ox, dy + oy, target, corner_cut, bidir, hk, wmode,
-                      wconst, d_sg)
-    return r
+        mask = 0b111101111
+    else:
+        py, px = divmod(S[S_PCELL][d, p], Wp)
+        dx = (ix > px) - (ix < px)
+        dy = (iy > py) - (iy < py)
+        if dx != 0 and dy != 0:
+            mask = _bit(dx, 0) | _bit(0, dy) | _bit(dx, dy)
+            if corner_cut:
+                if pas[i - dx] == 0 and pas[i - dx + dy * Wp] != 0:
+                    mask |= _bit(-dx, dy)
+                if pas[i - dy * Wp] == 0 and pas[i + dx - dy * Wp] != 0:
+                    mask |= _bit(dx, -dy)
+        else:
+            mask = _bit(dx, dy)
+            step = dx + dy * Wp
+            for sgn in (-1, 1):
+                ox = sgn if dx == 0 else 0  # (ox, oy): one of the two perpendicular unit steps
+                oy = sgn if dy == 0 else 0
+                side = ox + oy * Wp
+                if corner_cut:
+                    if pas[i + side] == 0 and pas[i + step + side] != 0:
+                        mask |= _bit(dx + ox, dy + oy)
+                elif pas[i - step + side] == 0 and pas[i + side] != 0:
+                    mask |= _bit(ox, oy) | _bit(dx + ox, dy + oy)
+    g = S[S_PG][d, slot]
+    for k in range(9):
+        if mask & (1 << k):
+            if _try(S, M, Wp, d, slot, i, ix, iy, g, k % 3 - 1, k // 3 - 1, tx, ty, corner_cut, bidir, hk, wmode,
+                    wconst, d_sg) < 0:
+                return -1
+    return 0

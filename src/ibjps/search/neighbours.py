@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from ibjps.search.state import SQRT2, relax, visit
+from ibjps.search.state import S_PCELL, S_PG, SQRT2, relax, visit
 
 # the 8 moves as (dx, dy); cardinal first
 MOVES_DX = (1, -1, 0, 0, 1, -1, 1, -1)
@@ -28,12 +28,12 @@ def diagonal_ok(pas, i, sx, sy, corner_cut):
     return pas[i + sx] != 0 and pas[i + sy] != 0
 
 
-@njit(cache=True)
-def expand_neighbours(S, M, Wp, d, slot, target, corner_cut, bidir, hk, wmode, wconst, d_sg):
-    """Offer every legal neighbour of node ``slot``; returns -1 when the pool is full, else 0."""
+@njit(cache=True, inline="always")
+def expand_neighbours(S, M, Wp, d, slot, ix, iy, tx, ty, corner_cut, bidir, hk, wmode, wconst, d_sg):
+    """Offer every legal neighbour of node ``slot`` (at padded ``ix, iy``); -1 when the pool is full, else 0."""
     pas = M[0]
-    i = S[2][d, slot]
-    g = S[6][d, slot]
+    i = S[S_PCELL][d, slot]
+    g = S[S_PG][d, slot]
     for k in range(8):
         dx = MOVES_DX[k]
         dy = MOVES_DY[k]
@@ -47,7 +47,7 @@ def expand_neighbours(S, M, Wp, d, slot, target, corner_cut, bidir, hk, wmode, w
             if pas[j] == 0:
                 continue
             cost = 1.0
-        if relax(S, d, j, g + cost, slot, target, Wp, hk, wmode, wconst, d_sg) < 0:
+        if relax(S, d, j, ix + dx, iy + dy, g + cost, slot, tx, ty, hk, wmode, wconst, d_sg) < 0:
             return -1
         if bidir:
             visit(S, d, j, slot, Wp)

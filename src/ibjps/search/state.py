@@ -1,25 +1,27 @@
-"""Search state over flat arrays: per-cell references, a node pool and a binary-heap open list.
+"""Search state over flat arrays: per-cell records, a node pool and a binary-heap open list.
 
 Every kernel works on a *padded* grid: one ring of blocked cells around the map, so a neighbour lookup never
 needs a bounds check. Cell ``(x, y)`` of the map is index ``(y + 1) * Wp + (x + 1)`` with ``Wp = width + 2``.
 
-Per cell (the only state that scales with the map, 10 bytes per cell):
+Per cell (the only state that scales with the map: 12 bytes per cell), one int32 record
+``cells[i] = (stamp, ref_forward, ref_backward)``, so that one cache line answers everything about a cell:
 
-* ``stamp[i]`` (uint16): the query in which the cell's references were last written. A cell whose stamp is
-  not the current one is treated as untouched, so starting a new query costs O(1), not O(map); the whole
-  array is cleared only when the 16-bit counter wraps, once every 65,535 queries.
-* ``ref[i, d]`` (int32) for direction ``d`` (0 = forward from the start, 1 = backward from the goal):
-  ``-1`` untouched, ``2 * slot`` when the cell is node ``slot`` of that direction's pool, ``2 * slot + 1``
-  when a jump of that direction *scanned* the cell, starting from node ``slot``. A scanned cell's cost is
-  then ``g[slot] + octile(slot's cell, cell)`` because every jump runs diagonally first and straight after,
-  which is an octile-shortest shape. The bidirectional search uses these marks to see where the two
-  frontiers cross between jump points.
+* ``stamp``: the query in which the record was last written. A record whose stamp is not the current one
+  is treated as empty, so starting a query costs O(1), not O(map); the array is cleared only when the
+  counter wraps (after 2**31 queries).
+* ``ref`` of direction ``d`` (0 = forward from the start, 1 = backward from the goal): ``-1`` untouched,
+  ``2 * slot`` when the cell is node ``slot`` of that direction's pool, ``2 * slot + 1`` when a move or jump
+  of that direction *reached* the cell from node ``slot``. A reached cell's cost is then
+  ``g[slot] + octile(slot's cell, cell)``, because a recorded jump is a single straight or diagonal run.
+  The bidirectional search uses these marks to see where the two frontiers cross between jump points.
 
-Per node (grows with the nodes a query touches, not with the map): cell, parent slot, heap position, closed
-flag, g and f. When a pool is full the kernel returns ``STATUS_POOL_FULL`` and the caller grows the pool and
-runs the query again.
+Per node (grows with the nodes a query touches, not with the map): cell, parent slot, closed flag and g.
+The open list is a binary heap whose entries carry their own keys ``(f, g, slot)``, so sifting reads
+contiguous memory; an improved node is pushed again and the stale entry skipped when popped (lazy deletion).
+When a pool or heap is full the kernel returns ``STATUS_POOL_FULL`` and the caller grows them and runs the
+query again.
 
-The state is passed to the kernels as one tuple ``S`` of arrays (see :func:`new_state`), which numba
+The state is passed to the kernels as one tuple ``S`` of arrays (indices ``S_*`` below), which numba
 compiles and caches like any array argument.
 """
 
@@ -37,192 +39,211 @@ EPS = 1e-9
 STATUS_DONE = 0
 STATUS_POOL_FULL = 2
 
-# indices into the int64 counter array ``cnt``
+# the arrays of S
+S_CELLS = 0  # (n_cells, 3) int32: stamp, ref forward, ref backward
+S_PCELL = 1  # (2, cap) int32: node -> padded cell index
+S_PPARENT = 2  # (2, cap) int32: node -> parent slot (-1 for a root)
+S_PCLOSED = 3  # (2, cap) uint8
+S_PG = 4  # (2, cap) float64: cost from the root
+S_HF = 5  # (2, hcap) float64: heap entry key f
+S_HG = 6  # (2, hcap) float64: heap entry g (tie-break, and staleness test)
+S_HSLOT = 7  # (2, hcap) int32: heap entry node
+S_CNT = 8  # int64 counters, indices C_* below
+S_BEST = 9  # float64: [0] = best meeting cost U
+
+# indices into the counters S[S_CNT]
 C_POOL = 0  # +d: nodes in the pool of direction d
 C_HEAP = 2  # +d: entries in the open list of direction d
 C_STAMP = 4  # the current query stamp
 C_EXPANDED = 5  # +d
 C_GENERATED = 7  # +d
 C_MEET_CELL = 9
-C_MEET_REF = 10  # +d: ref (as in ``ref``) of direction d at the meeting cell
+C_MEET_REF = 10  # +d: ref of direction d at the meeting cell
+N_COUNTERS = 16
 
 
 def new_state(n_cells_padded: int, capacity: int):
     """Allocate the search state for a padded grid of ``n_cells_padded`` cells and ``capacity`` nodes per
     direction."""
-    stamp = np.zeros(n_cells_padded, dtype=np.uint16)
-    ref = np.full((n_cells_padded, 2), -1, dtype=np.int32)  # both directions of a cell side by side
-    return (stamp, ref) + new_pool(capacity) + (np.zeros(16, dtype=np.int64), np.zeros(2, dtype=np.float64))
+    cells = np.zeros((n_cells_padded, 3), dtype=np.int32)
+    return (cells,) + new_pool(capacity) + (np.zeros(N_COUNTERS, dtype=np.int64), np.zeros(2, dtype=np.float64))
 
 
 def new_pool(capacity: int):
-    """The per-node arrays of both directions: cell, parent, heap position, closed, g, f, heap."""
+    """The per-node and heap arrays of both directions (the heap gets twice the room: lazy deletion)."""
+    hcap = 2 * capacity
     return (
         np.zeros((2, capacity), dtype=np.int32),  # pcell
         np.zeros((2, capacity), dtype=np.int32),  # pparent
-        np.zeros((2, capacity), dtype=np.int32),  # phpos
         np.zeros((2, capacity), dtype=np.uint8),  # pclosed
         np.zeros((2, capacity), dtype=np.float64),  # pg
-        np.zeros((2, capacity), dtype=np.float64),  # pf
-        np.zeros((2, capacity), dtype=np.int32),  # heap (slots)
+        np.zeros((2, hcap), dtype=np.float64),  # heap f
+        np.zeros((2, hcap), dtype=np.float64),  # heap g
+        np.zeros((2, hcap), dtype=np.int32),  # heap slot
     )
 
 
+def grow_pool(S, capacity: int):
+    """``S`` with node pools and heaps of the new capacity (the per-cell records are kept)."""
+    return (S[S_CELLS],) + new_pool(capacity) + (S[S_CNT], S[S_BEST])
+
+
 def state_nbytes(S) -> tuple[int, int]:
-    """(bytes that scale with the map, bytes of the node pools)."""
-    per_cell = S[0].nbytes + S[1].nbytes
-    return per_cell, sum(a.nbytes for a in S[2:9])
+    """(bytes that scale with the map, bytes of the node pools and heaps)."""
+    return S[S_CELLS].nbytes, sum(a.nbytes for a in S[S_PCELL:S_CNT])
 
 
 # ----------------------------------------------------------------------------- query lifecycle
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def begin_query(S):
-    """Start a new query: O(1) except when the 16-bit stamp wraps."""
-    stamp = S[0]
-    cnt = S[9]
+    """Start a new query: O(1) except when the stamp counter wraps."""
+    cnt = S[S_CNT]
     s = cnt[C_STAMP] + 1
-    if s > 65535:
-        stamp[:] = 0
+    if s > 2147483647:
+        S[S_CELLS][:, 0] = 0
         s = 1
+    cnt[:] = 0
     cnt[C_STAMP] = s
-    for k in range(16):
-        if k != C_STAMP:
-            cnt[k] = 0
     cnt[C_MEET_CELL] = -1
-    S[10][0] = np.inf  # best meeting cost U
-    S[10][1] = 0.0
-
-
-@njit(cache=True, inline="always")
-def touch(S, i):
-    """Make cell ``i``'s references valid for the current query."""
-    stamp, ref, cnt = S[0], S[1], S[9]
-    cur = np.uint16(cnt[C_STAMP])
-    if stamp[i] != cur:
-        stamp[i] = cur
-        ref[i, 0] = -1
-        ref[i, 1] = -1
+    S[S_BEST][0] = np.inf  # best meeting cost U
 
 
 @njit(cache=True, inline="always")
 def get_ref(S, d, i):
-    touch(S, i)
-    return S[1][i, d]
+    """Direction ``d``'s reference of cell ``i`` in the current query (making the record current)."""
+    cells = S[S_CELLS]
+    cur = np.int32(S[S_CNT][C_STAMP])
+    if cells[i, 0] != cur:
+        cells[i, 0] = cur
+        cells[i, 1] = -1
+        cells[i, 2] = -1
+    return cells[i, 1 + d]
 
 
-# ----------------------------------------------------------------------------- binary heap
+# ----------------------------------------------------------------------------- binary heap (lazy deletion)
 @njit(cache=True, inline="always")
-def _less(pg, pf, d, a, b):
-    # smaller f first; among equal f the deeper node (larger g) first, as warthog does
-    fa = pf[d, a]
-    fb = pf[d, b]
-    if fa < fb:
-        return True
-    if fa > fb:
+def _before(hf, hg, d, a, b):
+    # smaller f first; among equal f the deeper entry (larger g) first, as warthog does
+    fa = hf[d, a]
+    fb = hf[d, b]
+    return fa < fb or (fa == fb and hg[d, a] > hg[d, b])
+
+
+@njit(cache=True, inline="always")
+def heap_push(S, d, slot, f, g):
+    """Push an entry; False when the heap is full."""
+    hf, hg, hs, cnt = S[S_HF], S[S_HG], S[S_HSLOT], S[S_CNT]
+    pos = cnt[C_HEAP + d]
+    if pos >= hs.shape[1]:
         return False
-    return pg[d, a] > pg[d, b]
-
-
-@njit(cache=True)
-def _sift_up(S, d, pos):
-    phpos, pg, pf, heap = S[4], S[6], S[7], S[8]
-    slot = heap[d, pos]
+    cnt[C_HEAP + d] = pos + 1
+    cnt[C_GENERATED + d] += 1
     while pos > 0:
         up = (pos - 1) >> 1
-        other = heap[d, up]
-        if not _less(pg, pf, d, slot, other):
+        if not (f < hf[d, up] or (f == hf[d, up] and g > hg[d, up])):
             break
-        heap[d, pos] = other
-        phpos[d, other] = pos
+        hf[d, pos] = hf[d, up]
+        hg[d, pos] = hg[d, up]
+        hs[d, pos] = hs[d, up]
         pos = up
-    heap[d, pos] = slot
-    phpos[d, slot] = pos
+    hf[d, pos] = f
+    hg[d, pos] = g
+    hs[d, pos] = slot
+    return True
 
 
-@njit(cache=True)
-def _sift_down(S, d, pos):
-    phpos, pg, pf, heap, cnt = S[4], S[6], S[7], S[8], S[9]
-    n = cnt[C_HEAP + d]
-    slot = heap[d, pos]
+@njit(cache=True, inline="always")
+def _heap_remove_top(S, d):
+    hf, hg, hs, cnt = S[S_HF], S[S_HG], S[S_HSLOT], S[S_CNT]
+    n = cnt[C_HEAP + d] - 1
+    cnt[C_HEAP + d] = n
+    if n == 0:
+        return
+    f = hf[d, n]
+    g = hg[d, n]
+    slot = hs[d, n]
+    pos = 0
     while True:
         child = 2 * pos + 1
         if child >= n:
             break
-        if child + 1 < n and _less(pg, pf, d, heap[d, child + 1], heap[d, child]):
+        if child + 1 < n and _before(hf, hg, d, child + 1, child):
             child += 1
-        other = heap[d, child]
-        if not _less(pg, pf, d, other, slot):
+        if not (hf[d, child] < f or (hf[d, child] == f and hg[d, child] > g)):
             break
-        heap[d, pos] = other
-        phpos[d, other] = pos
+        hf[d, pos] = hf[d, child]
+        hg[d, pos] = hg[d, child]
+        hs[d, pos] = hs[d, child]
         pos = child
-    heap[d, pos] = slot
-    phpos[d, slot] = pos
+    hf[d, pos] = f
+    hg[d, pos] = g
+    hs[d, pos] = slot
 
 
-@njit(cache=True)
-def heap_push(S, d, slot):
-    heap, cnt = S[8], S[9]
-    n = cnt[C_HEAP + d]
-    heap[d, n] = slot
-    cnt[C_HEAP + d] = n + 1
-    cnt[C_GENERATED + d] += 1
-    _sift_up(S, d, n)
+@njit(cache=True, inline="always")
+def _drop_stale(S, d):
+    """Remove top entries that are outdated (the node was closed or improved since they were pushed)."""
+    hg, hs, pclosed, pg, cnt = S[S_HG], S[S_HSLOT], S[S_PCLOSED], S[S_PG], S[S_CNT]
+    while cnt[C_HEAP + d] > 0:
+        slot = hs[d, 0]
+        if pclosed[d, slot] == 0 and hg[d, 0] <= pg[d, slot]:
+            return
+        _heap_remove_top(S, d)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def heap_pop(S, d):
-    heap, cnt = S[8], S[9]
-    top = heap[d, 0]
-    n = cnt[C_HEAP + d] - 1
-    cnt[C_HEAP + d] = n
-    if n > 0:
-        heap[d, 0] = heap[d, n]
-        _sift_down(S, d, 0)
-    S[4][d, top] = -1
-    return top
+    """The node of the best live entry (the caller has called :func:`heap_min_f`, which drops stale ones)."""
+    slot = S[S_HSLOT][d, 0]
+    _heap_remove_top(S, d)
+    return slot
 
 
 @njit(cache=True, inline="always")
 def heap_min_f(S, d):
-    if S[9][C_HEAP + d] == 0:
+    """Smallest live f of direction ``d`` (inf when its open list is empty); drops stale entries."""
+    _drop_stale(S, d)
+    if S[S_CNT][C_HEAP + d] == 0:
         return np.inf
-    return S[7][d, S[8][d, 0]]
+    return S[S_HF][d, 0]
+
+
+@njit(cache=True, inline="always")
+def heap_size(S, d):
+    _drop_stale(S, d)
+    return S[S_CNT][C_HEAP + d]
 
 
 # ----------------------------------------------------------------------------- nodes
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def add_or_improve(S, d, cell, g, h, parent):
     """Offer ``cell`` to direction ``d`` with cost ``g`` through node ``parent`` (heuristic ``h``).
 
-    Returns the node's slot, or -1 when the pool is full. A node whose g improves is moved up in the open
-    list, or re-opened if it was closed (only inconsistent, weighted heuristics can make that happen).
+    Returns the node's slot, or -1 when the pool or heap is full. A node whose g improves is pushed again
+    (re-opened if it was closed: only inconsistent, weighted heuristics can make that happen).
     """
-    ref, pcell, pparent, phpos, pclosed, pg, pf, cnt = S[1], S[2], S[3], S[4], S[5], S[6], S[7], S[9]
+    cells, pcell, pparent, pclosed, pg, cnt = S[S_CELLS], S[S_PCELL], S[S_PPARENT], S[S_PCLOSED], S[S_PG], S[S_CNT]
     r = get_ref(S, d, cell)
     if r >= 0 and (r & 1) == 0:
         slot = r >> 1
         if g < pg[d, slot] - EPS:
             pg[d, slot] = g
-            pf[d, slot] = g + h
             pparent[d, slot] = parent
-            if pclosed[d, slot]:
-                pclosed[d, slot] = 0
-                heap_push(S, d, slot)
-            else:
-                _sift_up(S, d, phpos[d, slot])
+            pclosed[d, slot] = 0
+            if not heap_push(S, d, slot, g + h, g):
+                return -1
         return slot
     slot = cnt[C_POOL + d]
     if slot >= pcell.shape[1]:
+        return -1
+    if not heap_push(S, d, slot, g + h, g):
         return -1
     cnt[C_POOL + d] = slot + 1
     pcell[d, slot] = cell
     pparent[d, slot] = parent
     pclosed[d, slot] = 0
     pg[d, slot] = g
-    pf[d, slot] = g + h
-    ref[cell, d] = 2 * slot
-    heap_push(S, d, slot)
+    cells[cell, 1 + d] = 2 * slot
     return slot
 
 
@@ -241,18 +262,18 @@ def octile_idx(a, b, Wp):
 def ref_cost(S, d, r, cell, Wp):
     """The cost of reaching ``cell`` in direction ``d`` through reference ``r``."""
     slot = r >> 1
-    g = S[6][d, slot]
+    g = S[S_PG][d, slot]
     if r & 1:
-        g += octile_idx(S[2][d, slot], cell, Wp)
+        g += octile_idx(S[S_PCELL][d, slot], cell, Wp)
     return g
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _meeting(S, d, cell, r_own, r_other, Wp):
     total = ref_cost(S, d, r_own, cell, Wp) + ref_cost(S, 1 - d, r_other, cell, Wp)
-    if total < S[10][0] - EPS:
-        cnt = S[9]
-        S[10][0] = total
+    if total < S[S_BEST][0] - EPS:
+        cnt = S[S_CNT]
+        S[S_BEST][0] = total
         cnt[C_MEET_CELL] = cell
         cnt[C_MEET_REF + d] = r_own
         cnt[C_MEET_REF + 1 - d] = r_other
@@ -267,26 +288,26 @@ def visit(S, d, cell, origin, Wp):
     one); a node's own reference always wins. That only affects which meeting costs are seen, never the
     optimality of the result (see :mod:`ibjps.search.engine`).
     """
-    stamp, ref = S[0], S[1]
-    cur = np.uint16(S[9][C_STAMP])
-    if stamp[cell] != cur:  # first touch in this query: nobody else has been here
-        stamp[cell] = cur
-        ref[cell, d] = 2 * origin + 1
-        ref[cell, 1 - d] = -1
+    cells = S[S_CELLS]
+    cur = np.int32(S[S_CNT][C_STAMP])
+    if cells[cell, 0] != cur:  # first touch in this query: nobody else has been here
+        cells[cell, 0] = cur
+        cells[cell, 1 + d] = 2 * origin + 1
+        cells[cell, 2 - d] = -1
         return
-    r_own = ref[cell, d]
+    r_own = cells[cell, 1 + d]
     if r_own < 0:
         r_own = 2 * origin + 1
-        ref[cell, d] = r_own
-    r_other = ref[cell, 1 - d]
+        cells[cell, 1 + d] = r_own
+    r_other = cells[cell, 2 - d]
     if r_other >= 0:
         _meeting(S, d, cell, r_own, r_other, Wp)
 
 
 @njit(cache=True, inline="always")
-def relax(S, d, cell, g, parent, target, Wp, hk, wmode, wconst, d_sg):
-    """Offer ``cell`` at cost ``g`` to direction ``d`` with the heuristic towards ``target``; -1 = pool full."""
-    cy, cx = divmod(cell, Wp)
-    ty, tx = divmod(target, Wp)
+def relax(S, d, cell, cx, cy, g, parent, tx, ty, hk, wmode, wconst, d_sg):
+    """Offer ``cell`` (at padded coordinates ``cx, cy``) at cost ``g`` to direction ``d``, with the heuristic
+    towards ``(tx, ty)``; -1 = pool full. Coordinates are passed along, not divided out of indices: a 64-bit
+    division costs more than the rest of a relaxation."""
     h = weighted(hk, wmode, wconst, d_sg, cx - tx, cy - ty)
     return add_or_improve(S, d, cell, g, h, parent)
