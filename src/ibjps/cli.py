@@ -429,15 +429,11 @@ def _print_plan_table(grid, source: str, res) -> None:
 @command("plan", help="plan a path on a map and print its metrics", args=_plan_args,
          description=_PLAN_DESCRIPTION)
 def cmd_plan(args) -> int:
-    from ibjps.grid import GridMap
     from ibjps.planner import plan
 
     grid, start, goal = plan_query(args)
     options = dict(heuristic=args.heuristic, weight=args.weight, prune=args.prune,
                    corner_cutting=args.corner_cutting, meet=args.meet)
-    # The first compiled call in a process also loads (or compiles) the machine code, and that lands in
-    # search_time_s; a throw-away query on a 1x3 map with the same options pays it before the real one.
-    plan(GridMap(np.zeros((1, 3), dtype=bool)), (0, 0), (2, 0), args.algorithm, **options)
     res = plan(grid, start, goal, args.algorithm, **options)
     name = bundled_name(args.map)
     source = f"bundled:{name}" if name else str(Path(args.map))

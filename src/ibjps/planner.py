@@ -78,11 +78,13 @@ class Planner:
                                 True, 0, 0, 1, 0.0, np.array([start]))
         hk, wmode, wconst = cfg.kernel_args()
         policy = _POLICY_CODES[cfg.policy]
-        while True:
+        _warm_up()
+        elapsed = 0.0
+        while True:  # a query that outgrows the node pool is run again with a bigger one; all runs count
             t0 = time.perf_counter()
             status = engine.search(self._S, self._M, Wp, s_idx, g_idx, policy, cfg.bidirectional,
                                    cfg.meet == "first", cfg.corner_cutting, hk, wmode, wconst)
-            elapsed = time.perf_counter() - t0
+            elapsed += time.perf_counter() - t0
             if status != STATUS_POOL_FULL:
                 break
             self._grow()
@@ -109,6 +111,20 @@ class Planner:
             algorithm=cfg.name, options=cfg.options(), guaranteed_optimal=cfg.guaranteed_optimal,
             raw_waypoints=raw, open_cells=open_cells, start=tuple(start), goal=tuple(goal),
         )
+
+
+_WARM = False
+
+
+def _warm_up() -> None:
+    """Load (or compile) the kernels once per process on a 1x3 map, so that ``search_time_s`` of the first
+    real query measures the search, not numba loading machine code from its cache."""
+    global _WARM
+    if _WARM:
+        return
+    _WARM = True
+    tiny = Planner(GridMap(np.zeros((1, 3), dtype=bool)), initial_capacity=16)
+    tiny.run((0, 0), (2, 0), resolve("jps"))
 
 
 def plan(grid: GridMap, start, goal, algorithm: str = "ibjps", **options) -> PlanResult:

@@ -71,7 +71,8 @@ class PlanResult:
         return dense_cells(self.waypoints)
 
     def to_dict(self, arrays: bool = True) -> dict:
-        """Plain JSON-ready fields (arrays as lists of [x, y]; ``arrays=False`` drops the cell lists)."""
+        """Plain JSON-ready fields (arrays as lists of [x, y]; ``arrays=False`` drops the cell lists; the
+        length of an unreachable goal is ``None``)."""
         d = {f: getattr(self, f) for f in self.__dataclass_fields__}
         d["options"] = dict(self.options)
         for key in ("waypoints", "raw_waypoints", "open_cells"):
@@ -81,4 +82,7 @@ class PlanResult:
                 d[key] = d[key].tolist()
         d["start"] = list(self.start)
         d["goal"] = list(self.goal)
+        for key in ("length", "length_m"):  # JSON has no infinity: an unreachable goal's length is null
+            if d[key] == float("inf"):
+                d[key] = None
         return d
