@@ -43,12 +43,12 @@ pytestmark = pytest.mark.slow
 #: problems sampled per map (all of them when the file has fewer)
 N_SAMPLE = 200
 #: of the sample, bjps plans every k-th problem, A* every k-th, fresh Planners every k-th (jps, bjps)
-BJPS_EVERY = 2
-ASTAR_EVERY = 20
-FRESH_EVERY = 20
+BJPS_EVERY = 1
+ASTAR_EVERY = 1
+FRESH_EVERY = 10
 #: the weighted planners (ibjps, IHF-BJPS) plan every k-th problem, and every k-th of those gets the exact
 #: (pure Python, slow) line-of-sight check of its pruned segments
-WEIGHTED_EVERY = 8
+WEIGHTED_EVERY = 2
 LOS_EVERY = 4
 
 WEIGHTED = ("ibjps", "IHF-BJPS")
