@@ -88,8 +88,15 @@ def test_demo_writes_pngs(capsys, tmp_path):
     out_dir = tmp_path / "demo"
     code, out, _ = run(capsys, "demo", "--out", str(out_dir))
     assert code == 0
+    # the metrics table: one row per bundled map and paper planner, with real numbers
+    rows = [line.split() for line in out.splitlines() if line.split()[:1] and line.split()[0] in maps.names()]
+    assert len(rows) == 4 * len(maps.names())
+    assert {r[1] for r in rows} == set(cli.DEMO_ALGORITHMS)
+    for r in rows:
+        assert float(r[5]) > 0  # length in metres
     pngs = sorted(out_dir.glob("*.png"))
-    assert [p.stem for p in pngs] == maps.names()
+    expected = sorted([*maps.names(), *(f"{n}-planners" for n in maps.names())])
+    assert sorted(p.stem for p in pngs) == expected
     for p in pngs:
         assert p.stat().st_size > 1000
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -98,7 +105,7 @@ def test_demo_writes_pngs(capsys, tmp_path):
 
 def test_run_demo_returns_paths(tmp_path):
     paths = cli.run_demo(tmp_path)
-    assert len(paths) == 3 and all(p.is_file() for p in paths)
+    assert len(paths) == 2 * len(maps.names()) and all(p.is_file() for p in paths)
 
 
 def test_missing_file(capsys, tmp_path):

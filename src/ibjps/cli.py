@@ -248,20 +248,39 @@ def cmd_maps(args) -> int:
 def run_demo(out_dir: str | os.PathLike) -> list[Path]:
     """Write the demo figures into ``out_dir`` (created if needed) and return their paths.
 
-    For now: one PNG per bundled map with its default start and goal. Extend this function to add more
-    figures (planned paths, smoothing, DWA runs)."""
+    Per bundled map: a PNG of the map with its default start and goal, and the paper's four planners of
+    Table 1 (JPS, BJPS, IHF-BJPS, IHFNO-BJPS) side by side, with their metrics printed as a table.
+    Extend this function to add more figures (smoothing, DWA runs)."""
+    from ibjps.planner import Planner
     from ibjps.viz import save_map_png
+    from ibjps.viz.paths import save_plan_panels
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []
+    header = f"{'map':<10} {'algorithm':<11} {'jump pts':>8} {'expanded':>8} {'turns':>5} {'length m':>9} " \
+             f"{'search ms':>9}  optimal?"
+    print(header)
     for name in maps.names():
         grid = maps.bundled(name)
         start, goal = maps.default_query(name)
         info = maps.describe(name)
         title = f"{name}: {grid.width}x{grid.height} complex environment ({info['paper_figure']})"
         written.append(save_map_png(grid, out_dir / f"{name}.png", start=start, goal=goal, title=title))
+        planner = Planner(grid)
+        results = [planner.plan(start, goal, alg) for alg in DEMO_ALGORITHMS]
+        for res in results:
+            print(f"{name:<10} {res.algorithm:<11} {res.jump_points:>8} {res.nodes_expanded:>8} "
+                  f"{res.turning_points:>5} {res.length_m:>9.3f} {res.search_time_s * 1e3:>9.3f}  "
+                  f"{'guaranteed' if res.guaranteed_optimal else 'no (weighted)'}")
+        titles = [f"({chr(97 + k)}) {res.algorithm}: {res.length_m:.2f} m, {res.jump_points} jump points, "
+                  f"{res.turning_points} turns" for k, res in enumerate(results)]
+        written.append(save_plan_panels(grid, results, out_dir / f"{name}-planners.png", titles=titles))
     return written
+
+
+#: the paper's Table 1 columns, drawn by ``ibjps demo``
+DEMO_ALGORITHMS = ("JPS", "BJPS", "IHF-BJPS", "IHFNO-BJPS")
 
 
 def _demo_args(p: argparse.ArgumentParser) -> None:
@@ -269,7 +288,7 @@ def _demo_args(p: argparse.ArgumentParser) -> None:
                    help="directory for the figures (default: ./ibjps-demo)")
 
 
-@command("demo", help="draw the bundled maps into PNG files", args=_demo_args)
+@command("demo", help="plan the paper's four planners on the bundled maps and draw them", args=_demo_args)
 def cmd_demo(args) -> int:
     paths = run_demo(args.out)
     print(f"wrote {len(paths)} files to {Path(args.out).resolve()}:")

@@ -104,3 +104,26 @@ def save_plan_png(grid, result, path: str | os.PathLike, title=None, show_open=T
     fig.tight_layout()
     fig.savefig(path, dpi=dpi, format="png")
     return path
+
+
+def save_plan_panels(grid, results, path: str | os.PathLike, titles=None, columns: int = 2,
+                     show_raw=False, dpi: int = style.DPI) -> Path:
+    """One panel per result, side by side (the paper's Figs. 8-10 (a)-(d)); returns the path written."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    path = Path(path)
+    n = len(results)
+    cols = max(1, min(columns, n))
+    rows = -(-n // cols)
+    panel = style.FIG_INCHES * 0.9
+    aspect = grid.height / grid.width
+    fig = Figure(figsize=(cols * panel + 0.5, rows * (panel * aspect + 0.6)), dpi=dpi)
+    FigureCanvasAgg(fig)
+    for k, res in enumerate(results):
+        ax = fig.add_subplot(rows, cols, k + 1)
+        title = None if titles is None else titles[k]
+        draw_plan(grid, res, ax=ax, title=title, show_raw=show_raw)
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi, format="png")
+    return path
