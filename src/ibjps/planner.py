@@ -12,7 +12,7 @@ import numpy as np
 
 from ibjps.grid.gridmap import GridMap
 from ibjps.path.los import padded_passable
-from ibjps.path.metrics import path_length, turning_points
+from ibjps.path.metrics import length_and_turns
 from ibjps.path.prune import prune_padded
 from ibjps.search import engine
 from ibjps.search.bitscan import build_bitsets
@@ -89,28 +89,35 @@ class Planner:
                 break
             self._grow()
         cnt = self._S[S_CNT]
-        path_idx = engine.extract_path(self._S, Wp)
+        path_idx, open_idx, n_jump = engine.collect(self._S, Wp)
         found = path_idx.size > 0
-        wps = np.stack([path_idx % Wp - 1, path_idx // Wp - 1], axis=1) if found else np.empty((0, 2), np.int64)
-        open_idx = np.concatenate([engine.touched_cells(self._S, 0), engine.touched_cells(self._S, 1)])
-        open_cells = np.stack([open_idx % Wp - 1, open_idx // Wp - 1], axis=1)
+        wps = _cells_of(path_idx, Wp)
+        open_cells = _cells_of(open_idx, Wp)
         return self._result(cfg, start, goal, wps, found,
                             int(cnt[C_EXPANDED] + cnt[C_EXPANDED + 1]),
                             int(cnt[C_GENERATED] + cnt[C_GENERATED + 1]),
-                            int(engine.count_jump_points(self._S)), elapsed, open_cells)
+                            int(n_jump), elapsed, open_cells)
 
     def _result(self, cfg, start, goal, raw, found, expanded, generated, jump_points, elapsed, open_cells):
         wps = raw
         if found and cfg.prune:
             wps = prune_padded(self._pas, self._Wp, np.ascontiguousarray(raw, dtype=np.int64))
-        length = path_length(wps) if found else float("inf")
+        length, turns = length_and_turns(wps) if found else (float("inf"), 0)
         return PlanResult(
             found=found, waypoints=wps, length=length, length_m=length * self.grid.resolution,
             nodes_expanded=expanded, nodes_generated=generated, jump_points=jump_points,
-            turning_points=turning_points(wps) if found else 0, search_time_s=elapsed,
+            turning_points=turns, search_time_s=elapsed,
             algorithm=cfg.name, options=cfg.options(), guaranteed_optimal=cfg.guaranteed_optimal,
             raw_waypoints=raw, open_cells=open_cells, start=tuple(start), goal=tuple(goal),
         )
+
+
+def _cells_of(idx: np.ndarray, Wp: int) -> np.ndarray:
+    """(N, 2) map cells (x, y) of padded indices."""
+    out = np.empty((idx.size, 2), dtype=np.int64)
+    np.divmod(idx, Wp, out=(out[:, 1], out[:, 0]))
+    out -= 1
+    return out
 
 
 _WARM = False

@@ -131,7 +131,7 @@ class GridMap:
         except (TypeError, ValueError):
             raise CellError(
                 f"{what} must be a pair of integer cell coordinates (x, y), got {cell!r}") from None
-        if not self.in_bounds(x, y):
+        if not (0 <= x < self.blocked.shape[1] and 0 <= y < self.blocked.shape[0]):
             raise CellError(
                 f"{what} ({x}, {y}) is off the map "
                 f"(x must be in 0..{self.width - 1}, y in 0..{self.height - 1})"

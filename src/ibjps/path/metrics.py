@@ -2,9 +2,35 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from numba import njit
 
 from ibjps.path.los import segment_cells
+
+
+@njit(cache=True)
+def length_and_turns(wps):
+    """(Euclidean length, turning points) of a (K, 2) int64 waypoint array; see the two functions below."""
+    k = wps.shape[0]
+    length = 0.0
+    turns = 0
+    pdx = 0
+    pdy = 0
+    have_prev = False
+    for i in range(1, k):
+        dx = wps[i, 0] - wps[i - 1, 0]
+        dy = wps[i, 1] - wps[i - 1, 1]
+        if dx == 0 and dy == 0:
+            continue
+        length += math.sqrt(dx * dx + dy * dy)
+        if have_prev and (pdx * dy - pdy * dx != 0 or pdx * dx + pdy * dy <= 0):
+            turns += 1
+        pdx = dx
+        pdy = dy
+        have_prev = True
+    return length, turns
 
 
 def path_length(waypoints) -> float:

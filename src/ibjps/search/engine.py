@@ -181,3 +181,15 @@ def count_jump_points(S):
 def touched_cells(S, d):
     """Cells of direction ``d``'s nodes in the last query (padded indices), for figures."""
     return S[S_PCELL][d, : S[S_CNT][C_POOL + d]].copy()
+
+
+@njit(cache=True)
+def collect(S, Wp):
+    """Everything a result needs from the last query, in one call: (waypoint indices, indices of the cells
+    that entered an open list (forward then backward), distinct such cells)."""
+    nf = S[S_CNT][C_POOL]
+    nb = S[S_CNT][C_POOL + 1]
+    opened = np.empty(nf + nb, dtype=np.int32)
+    opened[:nf] = S[S_PCELL][0, :nf]
+    opened[nf:] = S[S_PCELL][1, :nb]
+    return extract_path(S, Wp), opened, count_jump_points(S)

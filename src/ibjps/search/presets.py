@@ -29,6 +29,7 @@ never guaranteed.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, replace
 
@@ -99,6 +100,18 @@ def algorithm_names() -> list[str]:
 
 def resolve(algorithm: str = "ibjps", **overrides) -> SearchConfig:
     """The :class:`SearchConfig` for a preset name with per-call overrides; ``ValueError`` on bad values."""
+    try:
+        return _resolve_cached(algorithm, tuple(sorted(overrides.items())))
+    except TypeError:  # an unhashable override value: resolve (and reject) it uncached
+        return _resolve(algorithm, **overrides)
+
+
+@functools.lru_cache(maxsize=256)
+def _resolve_cached(algorithm, items):
+    return _resolve(algorithm, **dict(items))
+
+
+def _resolve(algorithm, **overrides) -> SearchConfig:
     if not isinstance(algorithm, str):
         raise ValueError(f"algorithm must be a name, got {algorithm!r}")
     key = ALIASES.get(algorithm, ALIASES.get(algorithm.lower(), algorithm))
