@@ -45,7 +45,7 @@ N_SAMPLE = 200
 #: of the sample, bjps plans every k-th problem, A* every k-th, fresh Planners every k-th (jps, bjps)
 BJPS_EVERY = 1
 ASTAR_EVERY = 1
-FRESH_EVERY = 10
+FRESH_EVERY = 1
 #: the weighted planners (ibjps, IHF-BJPS) plan every k-th problem, and every k-th of those gets the exact
 #: (pure Python, slow) line-of-sight check of its pruned segments
 WEIGHTED_EVERY = 2
