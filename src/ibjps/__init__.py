@@ -11,6 +11,7 @@ from ibjps.errors import CellError, MapFormatError
 from ibjps.grid import GridMap
 from ibjps.grid.formats import load_map, save_map
 from ibjps.grid.formats.scenarios import Scenario, load_scenarios
+from ibjps.path.smooth import SmoothPath, smooth
 from ibjps.planner import Planner, plan
 from ibjps.search.presets import algorithm_names
 from ibjps.search.result import PlanResult
@@ -28,4 +29,6 @@ __all__ = [
     "algorithm_names",
     "load_scenarios",
     "save_map",
+    "smooth",
+    "SmoothPath",
 ]
