@@ -38,3 +38,9 @@ PATH_WIDTH = 1.8
 # ----------------------------------------------------------------- figures
 FIG_INCHES = 6.0  # the longer side
 DPI = 120
+
+# ----------------------------------------------------------------- Bezier smoothing (Fig. 11)
+SMOOTH_BEFORE = "blue"  # the path before smoothing (Fig. 11a, c)
+SMOOTH_AFTER = "red"  # the straight parts of the smoothed path (Fig. 11b, d)
+SMOOTH_CURVE = SMOOTH_PATH  # the fitted Bezier curves, black
+SMOOTH_BEFORE_WIDTH = 1.2
