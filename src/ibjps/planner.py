@@ -15,7 +15,7 @@ from ibjps.path.los import padded_passable
 from ibjps.path.metrics import length_and_turns
 from ibjps.path.prune import prune_padded
 from ibjps.search import engine
-from ibjps.search.bitscan import build_bitsets
+from ibjps.search.bitscan import build_bitsets, build_stop_bitsets
 from ibjps.search.presets import SearchConfig, resolve
 from ibjps.search.result import PlanResult
 from ibjps.search.state import C_EXPANDED, C_GENERATED, S_CNT, STATUS_POOL_FULL, grow_pool, new_state, state_nbytes
@@ -36,8 +36,7 @@ class Planner:
         self.grid = grid
         self._Wp = grid.width + 2
         self._pas = padded_passable(grid.blocked)
-        rows, cols = build_bitsets(self._pas, grid.height + 2, self._Wp)
-        self._M = (self._pas, rows, cols)  # the map as the kernels read it
+        self._models = {}  # corner_cutting -> the map as the kernels read it (built on first use)
         n_pad = self._pas.size
         self._capacity = max(16, min(int(initial_capacity), n_pad))
         self._S = new_state(n_pad, self._capacity)
@@ -46,12 +45,23 @@ class Planner:
     def search_state_bytes(self) -> dict:
         """Bytes held for searching: per-cell state, node pools, and the padded passability grid."""
         per_cell, pools = state_nbytes(self._S)
-        grid_bytes = sum(int(a.nbytes) for a in self._M)
+        grid_bytes = int(self._pas.nbytes) + sum(int(a.nbytes) for m in self._models.values() for a in m[1:])
         return {"per_cell_state": per_cell, "node_pools": pools, "grid": grid_bytes,
                 "cells": self.grid.n_cells}
 
+    def _model(self, corner_cutting: bool):
+        """(passable, free-row and free-column bitsets, stop bitsets E/W/S/N) for the movement model."""
+        m = self._models.get(corner_cutting)
+        if m is None:
+            hp = self.grid.height + 2
+            rows, cols = build_bitsets(self._pas, hp, self._Wp)
+            m = (self._pas, rows, cols, *build_stop_bitsets(self._pas, hp, self._Wp, corner_cutting))
+            self._models[corner_cutting] = m
+        return m
+
     def _grow(self):
-        self._capacity = min(self._capacity * 2, self._pas.size)
+        # x4: a query that outgrows the pool is run again, so few, large steps
+        self._capacity = min(self._capacity * 4, self._pas.size)
         self._S = grow_pool(self._S, self._capacity)
 
     # ------------------------------------------------------------------ queries
@@ -79,10 +89,11 @@ class Planner:
         hk, wmode, wconst = cfg.kernel_args()
         policy = _POLICY_CODES[cfg.policy]
         _warm_up()
+        model = self._model(cfg.corner_cutting)
         elapsed = 0.0
         while True:  # a query that outgrows the node pool is run again with a bigger one; all runs count
             t0 = time.perf_counter()
-            status = engine.search(self._S, self._M, Wp, s_idx, g_idx, policy, cfg.bidirectional,
+            status = engine.search(self._S, model, Wp, s_idx, g_idx, policy, cfg.bidirectional,
                                    cfg.meet == "first", cfg.corner_cutting, hk, wmode, wconst)
             elapsed += time.perf_counter() - t0
             if status != STATUS_POOL_FULL:

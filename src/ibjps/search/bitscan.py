@@ -146,3 +146,61 @@ def scan_line(bits, line, pos, direction, corner_cut):
                 return w * 64 + p
             w -= 1
             mask = ~_ZERO
+
+
+def build_stop_bitsets(pas: np.ndarray, hp: int, wp: int, corner_cut: bool):
+    """Per scan direction, the cells where a straight jump stops: blocked, or with a forced neighbour under
+    the movement model (module docstring). Returns (east, west) over ``rows`` and (south, north) over
+    ``cols``, in the layout of :func:`build_bitsets`; a scan then reads one word per 64 cells."""
+    free = pas.reshape(hp, wp).astype(bool)
+
+    def stops(f: np.ndarray, ahead: int) -> np.ndarray:
+        # f: lines x positions; ahead: +1 scanning towards larger positions, -1 towards smaller
+        pad = np.zeros((f.shape[0] + 2, f.shape[1] + 2), dtype=bool)
+        pad[1:-1, 1:-1] = f
+        side_lines = (pad[:-2, 1:-1], pad[2:, 1:-1])  # the lines above and below each line
+        behind = (pad[:-2, 1 - ahead: pad.shape[1] - 1 - ahead], pad[2:, 1 - ahead: pad.shape[1] - 1 - ahead])
+        front = (pad[:-2, 1 + ahead: pad.shape[1] - 1 + ahead], pad[2:, 1 + ahead: pad.shape[1] - 1 + ahead])
+        stop = ~f
+        for k in range(2):
+            if corner_cut:
+                stop |= ~side_lines[k] & front[k]
+            else:
+                stop |= side_lines[k] & ~behind[k]
+        return stop
+
+    def pack(lines: np.ndarray) -> np.ndarray:
+        n, m = lines.shape
+        nw = (m + 63) // 64
+        padded = np.ones((n, nw * 64), dtype=bool)  # past the line's end: stop
+        padded[:, :m] = lines
+        words = np.packbits(padded.reshape(n, nw, 64), axis=2, bitorder="little").view("<u8").reshape(n, nw)
+        out = np.full((n, nw + 2), ~np.uint64(0), dtype=np.uint64)
+        out[:, 1:-1] = words
+        return out
+
+    ft = free.T.copy()
+    return pack(stops(free, 1)), pack(stops(free, -1)), pack(stops(ft, 1)), pack(stops(ft, -1))
+
+
+@njit(cache=True, inline="always")
+def scan_stops(stop, free, line, pos, direction):
+    """Like :func:`scan_line`, over a precomputed stop bitset ``stop`` of the scan direction (``free`` is
+    the matching free-cell bitset, to tell a dead end from a jump point)."""
+    w = pos >> 6
+    b = pos & 63
+    if direction > 0:
+        m = _word(stop, line, w) & (~_ZERO << np.uint64(b) << _ONE if b < 63 else _ZERO)
+        while m == _ZERO:
+            w += 1
+            m = _word(stop, line, w)
+        p = w * 64 + ctz(m)
+    else:
+        m = _word(stop, line, w) & ((_ONE << np.uint64(b)) - _ONE)
+        while m == _ZERO:
+            w -= 1
+            m = _word(stop, line, w)
+        p = w * 64 + msb(m)
+    if (_word(free, line, p >> 6) >> np.uint64(p & 63)) & _ONE:
+        return p
+    return -(p + 1)

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from ibjps.search.bitscan import scan_line
+from ibjps.search.bitscan import scan_stops
 from ibjps.search.neighbours import diagonal_ok
 from ibjps.search.state import S_PCELL, S_PG, S_PPARENT, SQRT2, relax, visit
 
@@ -33,14 +33,16 @@ def jump_straight(S, M, Wp, i, x, y, dx, dy, tx, ty, corner_cut, record, d, orig
     """Scan from padded cell ``i`` = ``(x, y)`` in the straight direction ``(dx, dy)``.
 
     Returns the number of steps to the jump point, or -1 when the scan runs into an obstacle first. The scan
-    itself is block-based (:func:`ibjps.search.bitscan.scan_line`); with ``record`` the scanned cells are
+    itself is block-based (:func:`ibjps.search.bitscan.scan_stops`, one word per 64 cells over the stop cells
+    precomputed for the movement model); with ``record`` the scanned cells are
     then walked one by one and recorded for the bidirectional meeting test."""
+    # M = (passable, free rows, free cols, stops east, west (rows), south, north (cols)) of the model in force
     if dy == 0:
         direction, line, pos, t_line, t_pos, step = dx, y, x, ty, tx, dx
-        r = scan_line(M[1], y, x, dx, corner_cut)
+        r = scan_stops(M[3] if dx > 0 else M[4], M[1], y, x, dx)
     else:
         direction, line, pos, t_line, t_pos, step = dy, x, y, tx, ty, dy * Wp
-        r = scan_line(M[2], x, y, dy, corner_cut)
+        r = scan_stops(M[5] if dy > 0 else M[6], M[2], x, y, dy)
     stop = r if r >= 0 else -r - 1
     if t_line == line and (t_pos - pos) * direction > 0 and (stop - t_pos) * direction >= 0:
         n = (t_pos - pos) * direction  # the target comes first (it is free: never the blocked stop cell)
