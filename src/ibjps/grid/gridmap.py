@@ -18,7 +18,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy import ndimage
 
 from ibjps.errors import CellError
 
@@ -189,6 +188,7 @@ class GridMap:
         counts as blocked, so a robot is kept away from the map edge as from a wall; without it, a map with
         no obstacle at all has infinite clearance everywhere.
         """
+        from scipy import ndimage  # lazy: scipy.ndimage costs 0.2-0.4 s at import
         free = ~self.blocked
         if border_is_obstacle:
             padded = np.pad(free, 1, constant_values=False)
@@ -227,6 +227,7 @@ class GridMap:
         the two cardinal moves through that cell join the same endpoints, so the reachable regions are the
         4-connected components in both.
         """
+        from scipy import ndimage  # lazy: scipy.ndimage costs 0.2-0.4 s at import
         labels, n = ndimage.label(~self.blocked)
         return labels, int(n)
 
