@@ -2,15 +2,16 @@
 
 ``rows[y, w]`` holds bit ``x & 63`` of word ``w = x >> 6`` set when padded cell ``(x, y)`` is free;
 ``cols[x, w]`` is the same for the transposed grid, so vertical scans are row scans of ``cols``. A straight
-jump stops at the first cell that is blocked (a dead end) or has a forced neighbour; for a scan along line
-``L`` in direction ``+1`` the forced cells of the two side lines are, per movement model
+jump stops at the first cell that is blocked (a dead end) or has a forced neighbour. Those stop cells depend
+only on the map, the scan direction and the movement model, so they are precomputed once per map as four
+more bitsets (east, west over rows; south, north over columns), and a scan reads one word per 64 cells.
+For a scan along line ``L`` in direction ``+1`` the forced cells of the two side lines are, per movement model
 (see :mod:`ibjps.search.jumps`):
 
 * no corner cutting: side cell free and the side cell one step *behind* blocked;
 * corner cutting: side cell blocked and the side cell one step *ahead* free.
 
-Mirrored for direction ``-1``. Whole words of these conditions are computed with shifts, carrying the bit
-that crosses a word boundary from the neighbouring word.
+Mirrored for direction ``-1``.
 """
 
 from __future__ import annotations
@@ -90,64 +91,6 @@ def _word(bits, line, w):
     return bits[line, w + 1]
 
 
-@njit(cache=True, inline="always")
-def scan_line(bits, line, pos, direction, corner_cut):
-    """Scan line ``line`` of ``bits`` from ``pos`` (exclusive) in ``direction`` (+1/-1).
-
-    Returns ``p`` >= 0 when cell ``p`` has a forced neighbour (a jump point), or ``-(p + 1)`` when cell
-    ``p`` is the first blocked cell (the scan dies before it). The border is blocked, so a scan always ends.
-    """
-    w = pos >> 6
-    b = pos & 63
-    if direction > 0:
-        # positions strictly above b in the first word
-        mask = ~_ZERO << np.uint64(b) << _ONE if b < 63 else _ZERO
-        while True:
-            cur = _word(bits, line, w)
-            up = _word(bits, line - 1, w)
-            dn = _word(bits, line + 1, w)
-            if corner_cut:
-                up_next = (up >> _ONE) | (_word(bits, line - 1, w + 1) << _SH63)
-                dn_next = (dn >> _ONE) | (_word(bits, line + 1, w + 1) << _SH63)
-                forced = (~up & up_next) | (~dn & dn_next)
-            else:
-                up_prev = (up << _ONE) | (_word(bits, line - 1, w - 1) >> _SH63)
-                dn_prev = (dn << _ONE) | (_word(bits, line + 1, w - 1) >> _SH63)
-                forced = (up & ~up_prev) | (dn & ~dn_prev)
-            blocked = ~cur
-            stop = (blocked | forced) & mask
-            if stop != _ZERO:
-                p = ctz(stop)
-                if (blocked >> np.uint64(p)) & _ONE:
-                    return -(w * 64 + p + 1)
-                return w * 64 + p
-            w += 1
-            mask = ~_ZERO
-    else:
-        mask = (_ONE << np.uint64(b)) - _ONE
-        while True:
-            cur = _word(bits, line, w)
-            up = _word(bits, line - 1, w)
-            dn = _word(bits, line + 1, w)
-            if corner_cut:
-                up_next = (up << _ONE) | (_word(bits, line - 1, w - 1) >> _SH63)
-                dn_next = (dn << _ONE) | (_word(bits, line + 1, w - 1) >> _SH63)
-                forced = (~up & up_next) | (~dn & dn_next)
-            else:
-                up_prev = (up >> _ONE) | (_word(bits, line - 1, w + 1) << _SH63)
-                dn_prev = (dn >> _ONE) | (_word(bits, line + 1, w + 1) << _SH63)
-                forced = (up & ~up_prev) | (dn & ~dn_prev)
-            blocked = ~cur
-            stop = (blocked | forced) & mask
-            if stop != _ZERO:
-                p = msb(stop)
-                if (blocked >> np.uint64(p)) & _ONE:
-                    return -(w * 64 + p + 1)
-                return w * 64 + p
-            w -= 1
-            mask = ~_ZERO
-
-
 def build_stop_bitsets(pas: np.ndarray, hp: int, wp: int, corner_cut: bool):
     """Per scan direction, the cells where a straight jump stops: blocked, or with a forced neighbour under
     the movement model (module docstring). Returns (east, west) over ``rows`` and (south, north) over
@@ -185,8 +128,11 @@ def build_stop_bitsets(pas: np.ndarray, hp: int, wp: int, corner_cut: bool):
 
 @njit(cache=True, inline="always")
 def scan_stops(stop, free, line, pos, direction):
-    """Like :func:`scan_line`, over a precomputed stop bitset ``stop`` of the scan direction (``free`` is
-    the matching free-cell bitset, to tell a dead end from a jump point)."""
+    """Scan line ``line`` from ``pos`` (exclusive) in ``direction`` (+1/-1) over the stop bitset ``stop`` of
+    that direction; ``free`` is the matching free-cell bitset, to tell a dead end from a jump point.
+
+    Returns ``p`` >= 0 when cell ``p`` has a forced neighbour (a jump point), or ``-(p + 1)`` when cell ``p``
+    is the first blocked cell (the scan dies before it). The border is blocked, so a scan always ends."""
     w = pos >> 6
     b = pos & 63
     if direction > 0:

@@ -178,12 +178,6 @@ def count_jump_points(S):
 
 
 @njit(cache=True)
-def touched_cells(S, d):
-    """Cells of direction ``d``'s nodes in the last query (padded indices), for figures."""
-    return S[S_PCELL][d, : S[S_CNT][C_POOL + d]].copy()
-
-
-@njit(cache=True)
 def collect(S, Wp):
     """Everything a result needs from the last query, in one call: (waypoint indices, indices of the cells
     that entered an open list (forward then backward), distinct such cells)."""
