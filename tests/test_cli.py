@@ -84,28 +84,20 @@ def test_info_bundled_json(capsys):
     assert doc["default_query"] == {"start": list(start), "goal": list(goal)}
 
 
-def test_demo_writes_pngs(capsys, tmp_path):
+def test_demo_writes_maps_tables_and_figures(capsys, tmp_path):
     out_dir = tmp_path / "demo"
     code, out, _ = run(capsys, "demo", "--out", str(out_dir))
     assert code == 0
-    # the metrics table: one row per bundled map and paper planner, with real numbers
-    rows = [line.split() for line in out.splitlines() if line.split()[:1] and line.split()[0] in maps.names()]
-    assert len(rows) == 4 * len(maps.names())
-    assert {r[1] for r in rows} == set(cli.DEMO_ALGORITHMS)
-    for r in rows:
-        assert float(r[5]) > 0  # length in metres
-    pngs = sorted(out_dir.glob("*.png"))
-    expected = sorted([*maps.names(), *(f"{n}-planners" for n in maps.names())])
-    assert sorted(p.stem for p in pngs) == expected
-    for p in pngs:
-        assert p.stat().st_size > 1000
-        assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-        assert str(p) in out
-
-
-def test_run_demo_returns_paths(tmp_path):
-    paths = cli.run_demo(tmp_path)
-    assert len(paths) == 2 * len(maps.names()) and all(p.is_file() for p in paths)
+    names = maps.names()
+    for n in names:
+        assert (out_dir / f"{n}.png").stat().st_size > 1000
+    figs = sorted(p.name for p in out_dir.glob("fig*.png"))
+    assert len(figs) == len(names) + 2 * 2  # Figs. 8-10, and Figs. 11 and 13 on the 30x30 and 50x50 maps
+    for p in out_dir.glob("*.png"):
+        assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and p.stat().st_size > 1000
+        assert p.name in out
+    assert "Table 1" in out and "Table 3" in out
+    assert (out_dir / "paper-tables.md").read_text().count("| complex30 |") >= 5
 
 
 def test_missing_file(capsys, tmp_path):

@@ -245,42 +245,33 @@ def cmd_maps(args) -> int:
 
 
 # --------------------------------------------------------------------------- demo
-def run_demo(out_dir: str | os.PathLike) -> list[Path]:
-    """Write the demo figures into ``out_dir`` (created if needed) and return their paths.
+def run_demo(out_dir: str | os.PathLike, repeats: int = 10) -> list[Path]:
+    """Write the demo into ``out_dir`` (created if needed) and return the paths written.
 
-    Per bundled map: a PNG of the map with its default start and goal, and the paper's four planners of
-    Table 1 (JPS, BJPS, IHF-BJPS, IHFNO-BJPS) side by side, with their metrics printed as a table.
-    Extend this function to add more figures (smoothing, DWA runs)."""
-    from ibjps.planner import Planner
+    Per bundled map a PNG of the map with its default start and goal; then the paper's reproduction
+    (:mod:`ibjps.experiments.paper`): Tables 1-3 printed and written as Markdown/CSV/JSON, and Figs. 8-11
+    and 13. Extend this function for more (DWA runs)."""
     from ibjps.viz import save_map_png
-    from ibjps.viz.paths import save_plan_panels
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []
-    header = f"{'map':<10} {'algorithm':<11} {'jump pts':>8} {'expanded':>8} {'turns':>5} {'length m':>9} " \
-             f"{'search ms':>9}  optimal?"
-    print(header)
     for name in maps.names():
         grid = maps.bundled(name)
         start, goal = maps.default_query(name)
         info = maps.describe(name)
         title = f"{name}: {grid.width}x{grid.height} complex environment ({info['paper_figure']})"
         written.append(save_map_png(grid, out_dir / f"{name}.png", start=start, goal=goal, title=title))
-        planner = Planner(grid)
-        results = [planner.plan(start, goal, alg) for alg in DEMO_ALGORITHMS]
-        for res in results:
-            print(f"{name:<10} {res.algorithm:<11} {res.jump_points:>8} {res.nodes_expanded:>8} "
-                  f"{res.turning_points:>5} {res.length_m:>9.3f} {res.search_time_s * 1e3:>9.3f}  "
-                  f"{'guaranteed' if res.guaranteed_optimal else 'no (weighted)'}")
-        titles = [f"({chr(97 + k)}) {res.algorithm}: {res.length_m:.2f} m, {res.jump_points} jump points, "
-                  f"{res.turning_points} turns" for k, res in enumerate(results)]
-        written.append(save_plan_panels(grid, results, out_dir / f"{name}-planners.png", titles=titles))
-    return written
+    return written + run_paper_outputs(out_dir, maps.names(), repeats)
 
 
-#: the paper's Table 1 columns, drawn by ``ibjps demo``
-DEMO_ALGORITHMS = ("JPS", "BJPS", "IHF-BJPS", "IHFNO-BJPS")
+def run_paper_outputs(out_dir, map_names, repeats: int) -> list[Path]:
+    """Run the paper's tables on ``map_names``, print them, write tables and figures; returns the paths."""
+    from ibjps.experiments import paper
+
+    rows = paper.run_paper(map_names, repeats=repeats)
+    print(paper.markdown(rows, repeats))
+    return paper.write_outputs(rows, out_dir, repeats) + paper.write_figures(out_dir, map_names)
 
 
 def _demo_args(p: argparse.ArgumentParser) -> None:
@@ -288,12 +279,33 @@ def _demo_args(p: argparse.ArgumentParser) -> None:
                    help="directory for the figures (default: ./ibjps-demo)")
 
 
-@command("demo", help="plan the paper's four planners on the bundled maps and draw them", args=_demo_args)
+@command("demo", help="the paper's tables and figures on the bundled maps (the main job)", args=_demo_args)
 def cmd_demo(args) -> int:
     paths = run_demo(args.out)
     print(f"wrote {len(paths)} files to {Path(args.out).resolve()}:")
     for p in paths:
         print(f"  {p}")
+    return EXIT_OK
+
+
+def _paper_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--out", default="ibjps-paper", metavar="DIR", help="output directory (default: ./ibjps-paper)")
+    p.add_argument("--maps", default=",".join(maps.names()),
+                   help="comma-separated bundled maps (default: %(default)s)")
+    p.add_argument("--repeats", type=int, default=20,
+                   help="timed runs per row after a warm-up; the median is reported (default: %(default)s)")
+
+
+@command("paper", help="reproduce the paper's Tables 1-3 and Figs. 8-11, 13 on the bundled maps",
+         args=_paper_args)
+def cmd_paper(args) -> int:
+    names = [n.strip() for n in args.maps.split(",") if n.strip()]
+    for n in names:
+        maps.bundled(n)  # a clear error for an unknown name before any work
+    if args.repeats < 1:
+        raise ValueError("--repeats must be at least 1")
+    paths = run_paper_outputs(args.out, names, args.repeats)
+    print(f"wrote {len(paths)} files to {Path(args.out).resolve()}")
     return EXIT_OK
 
 
