@@ -321,3 +321,24 @@ def test_cells_is_a_dense_8_connected_path(alg):
         costs = np.where(steps.sum(axis=1) == 2, SQRT2, 1.0)
         assert costs.sum() == pytest.approx(res.length, abs=1e-9)
         assert check_grid_path(blocked, cells, (1, 1), (43, 33)) == pytest.approx(res.length, abs=1e-9)
+
+
+def test_planner_adds_a_direction_for_bidirectional_queries():
+    """A Planner starts with one direction's pools; a bidirectional query must get the second one, and
+    growing must keep the per-query stamp (stale per-cell records must never look current)."""
+    rng = np.random.default_rng(5)
+    blocked = rng.random((60, 60)) < 0.3
+    blocked[0, 0] = blocked[59, 59] = False
+    grid = ibjps.GridMap(blocked)
+    reused = ibjps.Planner(grid, initial_capacity=16)
+    from ibjps.search.state import pool_shape
+
+    assert pool_shape(reused._S)[0] == 1
+    free = np.argwhere(~blocked)
+    for k in range(60):
+        (sy, sx), (gy, gx) = free[rng.integers(0, len(free), 2)]
+        alg = ("jps", "bjps", "astar", "ibjps")[k % 4]
+        a = reused.plan((int(sx), int(sy)), (int(gx), int(gy)), alg)
+        b = ibjps.Planner(grid).plan((int(sx), int(sy)), (int(gx), int(gy)), alg)
+        assert a.found == b.found and a.length == pytest.approx(b.length) and a.nodes_expanded == b.nodes_expanded
+    assert pool_shape(reused._S)[0] == 2

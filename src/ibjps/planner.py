@@ -18,7 +18,18 @@ from ibjps.search import engine
 from ibjps.search.bitscan import build_bitsets, build_stop_bitsets
 from ibjps.search.presets import SearchConfig, resolve
 from ibjps.search.result import PlanResult
-from ibjps.search.state import C_EXPANDED, C_GENERATED, S_CNT, STATUS_POOL_FULL, grow_pool, new_state, state_nbytes
+from ibjps.search.state import (
+    C_EXPANDED,
+    C_GENERATED,
+    C_HEAP,
+    C_POOL,
+    S_CNT,
+    STATUS_POOL_FULL,
+    grow_pool,
+    new_state,
+    pool_shape,
+    state_nbytes,
+)
 
 _POLICY_CODES = {"neighbours": engine.POLICY_NEIGHBOURS, "jumps": engine.POLICY_JUMPS}
 
@@ -38,8 +49,7 @@ class Planner:
         self._pas = padded_passable(grid.blocked)
         self._models = {}  # corner_cutting -> the map as the kernels read it (built on first use)
         n_pad = self._pas.size
-        self._capacity = max(16, min(int(initial_capacity), n_pad))
-        self._S = new_state(n_pad, self._capacity)
+        self._S = new_state(n_pad, max(16, min(int(initial_capacity), n_pad)))
 
     # ------------------------------------------------------------------ memory
     def search_state_bytes(self) -> dict:
@@ -59,10 +69,17 @@ class Planner:
             self._models[corner_cutting] = m
         return m
 
-    def _grow(self):
-        # x4: a query that outgrows the pool is run again, so few, large steps
-        self._capacity = min(self._capacity * 4, self._pas.size)
-        self._S = grow_pool(self._S, self._capacity)
+    def _grow(self, directions: int, after_full: bool = True):
+        """Grow what the last query filled (x4: a query that outgrows its pool is run again, so few, large
+        steps), and give a bidirectional query its second row. (The counters, query stamp included, are
+        kept: resetting the stamp would make old per-cell records look current.)"""
+        ndir, cap, hcap = pool_shape(self._S)
+        cnt = self._S[S_CNT]
+        if after_full and any(cnt[C_POOL + d] >= cap for d in range(ndir)):
+            cap = min(cap * 4, self._pas.size)
+        if after_full and any(cnt[C_HEAP + d] >= hcap for d in range(ndir)):
+            hcap *= 4  # duplicates of lazy deletion: may exceed the cell count
+        self._S = grow_pool(self._S, cap, hcap, max(ndir, directions))
 
     # ------------------------------------------------------------------ queries
     def plan(self, start, goal, algorithm: str = "ibjps", *, heuristic=None, weight=None, prune=None,
@@ -90,6 +107,9 @@ class Planner:
         policy = _POLICY_CODES[cfg.policy]
         _warm_up()
         model = self._model(cfg.corner_cutting)
+        directions = 2 if cfg.bidirectional else 1
+        if pool_shape(self._S)[0] < directions:
+            self._grow(directions, after_full=False)
         elapsed = 0.0
         while True:  # a query that outgrows the node pool is run again with a bigger one; all runs count
             t0 = time.perf_counter()
@@ -98,7 +118,7 @@ class Planner:
             elapsed += time.perf_counter() - t0
             if status != STATUS_POOL_FULL:
                 break
-            self._grow()
+            self._grow(directions)
         cnt = self._S[S_CNT]
         path_idx, open_idx, n_jump = engine.collect(self._S, Wp)
         found = path_idx.size > 0

@@ -18,8 +18,8 @@ Per cell (the only state that scales with the map: 12 bytes per cell), one int32
 Per node (grows with the nodes a query touches, not with the map): cell, parent slot, closed flag and g.
 The open list is a binary heap whose entries carry their own keys ``(f, g, slot)``, so sifting reads
 contiguous memory; an improved node is pushed again and the stale entry skipped when popped (lazy deletion).
-When a pool or heap is full the kernel returns ``STATUS_POOL_FULL`` and the caller grows them and runs the
-query again.
+When a pool or heap is full the kernel returns ``STATUS_POOL_FULL`` and the caller grows the full one and
+runs the query again.
 
 The state is passed to the kernels as one tuple ``S`` of arrays (indices ``S_*`` below), which numba
 compiles and caches like any array argument.
@@ -62,30 +62,37 @@ C_MEET_REF = 10  # +d: ref of direction d at the meeting cell
 N_COUNTERS = 16
 
 
-def new_state(n_cells_padded: int, capacity: int):
-    """Allocate the search state for a padded grid of ``n_cells_padded`` cells and ``capacity`` nodes per
-    direction."""
+def new_state(n_cells_padded: int, capacity: int, directions: int = 1):
+    """Allocate the search state for a padded grid of ``n_cells_padded`` cells, with node pools and heaps of
+    ``capacity`` entries for ``directions`` (1, or 2 for bidirectional searches)."""
     cells = np.zeros((n_cells_padded, 3), dtype=np.int32)
-    return (cells,) + new_pool(capacity) + (np.zeros(N_COUNTERS, dtype=np.int64), np.zeros(2, dtype=np.float64))
+    return ((cells,) + new_pool(capacity, capacity, directions)
+            + (np.zeros(N_COUNTERS, dtype=np.int64), np.zeros(2, dtype=np.float64)))
 
 
-def new_pool(capacity: int):
-    """The per-node and heap arrays of both directions (the heap gets twice the room: lazy deletion)."""
-    hcap = 2 * capacity
+def new_pool(capacity: int, heap_capacity: int, directions: int):
+    """The per-node and heap arrays, one row per direction. A unidirectional search has only row 0: the
+    caller must give a bidirectional search two rows (the kernels do not check)."""
+    n, h = capacity, heap_capacity
     return (
-        np.zeros((2, capacity), dtype=np.int32),  # pcell
-        np.zeros((2, capacity), dtype=np.int32),  # pparent
-        np.zeros((2, capacity), dtype=np.uint8),  # pclosed
-        np.zeros((2, capacity), dtype=np.float64),  # pg
-        np.zeros((2, hcap), dtype=np.float64),  # heap f
-        np.zeros((2, hcap), dtype=np.float64),  # heap g
-        np.zeros((2, hcap), dtype=np.int32),  # heap slot
+        np.zeros((directions, n), dtype=np.int32),  # pcell
+        np.zeros((directions, n), dtype=np.int32),  # pparent
+        np.zeros((directions, n), dtype=np.uint8),  # pclosed
+        np.zeros((directions, n), dtype=np.float64),  # pg
+        np.zeros((directions, h), dtype=np.float64),  # heap f
+        np.zeros((directions, h), dtype=np.float64),  # heap g
+        np.zeros((directions, h), dtype=np.int32),  # heap slot
     )
 
 
-def grow_pool(S, capacity: int):
-    """``S`` with node pools and heaps of the new capacity (the per-cell records are kept)."""
-    return (S[S_CELLS],) + new_pool(capacity) + (S[S_CNT], S[S_BEST])
+def pool_shape(S) -> tuple[int, int, int]:
+    """(directions, node capacity, heap capacity) of ``S``."""
+    return S[S_PCELL].shape[0], S[S_PCELL].shape[1], S[S_HSLOT].shape[1]
+
+
+def grow_pool(S, capacity: int, heap_capacity: int, directions: int):
+    """``S`` with new node pools and heaps (empty; the per-cell records are kept)."""
+    return (S[S_CELLS],) + new_pool(capacity, heap_capacity, directions) + (S[S_CNT], S[S_BEST])
 
 
 def state_nbytes(S) -> tuple[int, int]:
