@@ -12,6 +12,21 @@ import numpy as np
 from numba import njit
 
 
+@njit(cache=True, inline="always")
+def _next_crossing(ix, iy, nx, ny):
+    """Which grid line a segment of |dx| = nx, |dy| = ny cells, having crossed ``ix`` vertical and ``iy``
+    horizontal lines, crosses next: -1 a vertical one, 1 a horizontal one, 0 both at once (a cell corner).
+    The next vertical line is at t = (2 ix + 1) / (2 nx), the next horizontal one at (2 iy + 1) / (2 ny);
+    comparing them in integers keeps the traversal exact."""
+    if iy >= ny:
+        return -1
+    if ix >= nx:
+        return 1
+    lhs = (2 * ix + 1) * ny
+    rhs = (2 * iy + 1) * nx
+    return -1 if lhs < rhs else (1 if lhs > rhs else 0)
+
+
 @njit(cache=True)
 def los_padded(pas, Wp, ax, ay, bx, by):
     """Line of sight on a padded grid (``pas[(y+1)*Wp + x+1] != 0`` = free) between map cells a and b."""
@@ -28,15 +43,7 @@ def los_padded(pas, Wp, ax, ay, bx, by):
     ix = 0  # vertical grid lines crossed so far
     iy = 0  # horizontal grid lines crossed so far
     while ix < nx or iy < ny:
-        # the next vertical line is crossed at t = (2 ix + 1) / (2 nx), the next horizontal at (2 iy + 1) / (2 ny)
-        if iy >= ny:
-            c = -1
-        elif ix >= nx:
-            c = 1
-        else:
-            lhs = (2 * ix + 1) * ny
-            rhs = (2 * iy + 1) * nx
-            c = -1 if lhs < rhs else (1 if lhs > rhs else 0)
+        c = _next_crossing(ix, iy, nx, ny)
         if c < 0:
             x += sx
             ix += 1
@@ -74,14 +81,7 @@ def segment_cells(ax, ay, bx, by):
     ix = 0
     iy = 0
     while ix < nx or iy < ny:
-        if iy >= ny:
-            c = -1
-        elif ix >= nx:
-            c = 1
-        else:
-            lhs = (2 * ix + 1) * ny
-            rhs = (2 * iy + 1) * nx
-            c = -1 if lhs < rhs else (1 if lhs > rhs else 0)
+        c = _next_crossing(ix, iy, nx, ny)
         if c <= 0:
             x += sx
             ix += 1
