@@ -42,18 +42,10 @@ def path_length(waypoints) -> float:
 
 
 def turning_points(waypoints) -> int:
-    """Interior waypoints where the direction of travel changes (collinear waypoints do not count)."""
-    w = np.asarray(waypoints, dtype=np.int64).reshape(-1, 2)
-    if len(w) < 3:
-        return 0
-    seg = np.diff(w, axis=0)
-    seg = seg[np.any(seg != 0, axis=1)]
-    if len(seg) < 2:
-        return 0
-    a, b = seg[:-1], seg[1:]
-    cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    dot = (a * b).sum(axis=1)
-    return int(np.count_nonzero((cross != 0) | (dot <= 0)))
+    """Interior waypoints where the direction of travel changes (collinear waypoints do not count); the
+    rule of :func:`length_and_turns`."""
+    w = np.ascontiguousarray(np.asarray(waypoints, dtype=np.int64).reshape(-1, 2))
+    return int(length_and_turns(w)[1])
 
 
 def dense_cells(waypoints) -> np.ndarray:
