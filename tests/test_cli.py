@@ -9,23 +9,8 @@ import sys
 import pytest
 
 import ibjps
+from clihelp import assert_user_error, run
 from ibjps import cli, maps
-
-
-def run(capsys, *argv):
-    code = cli.main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def assert_user_error(code, err, *fragments):
-    assert code == 2
-    lines = err.strip().splitlines()
-    assert len(lines) == 1, err
-    assert lines[0].startswith("ibjps: error: ")
-    assert "Traceback" not in err
-    for f in fragments:
-        assert f in lines[0]
 
 
 def test_version(capsys):
