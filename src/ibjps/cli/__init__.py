@@ -1,0 +1,16 @@
+"""The ``ibjps`` command line: a thin layer over the library.
+
+The command table, error handling and :func:`main` live in :mod:`ibjps.cli._core`; each group of
+subcommands is one module here that registers its commands with :func:`command` when imported. The
+import order below is the order of ``ibjps --help``. A new subcommand is a new module, added to the list.
+"""
+
+from ibjps.cli import maps_cmds as _maps_cmds  # noqa: E402,F401  (registers info, convert, maps)
+from ibjps.cli import paper_cmds as _paper_cmds  # noqa: E402,F401  (registers demo, paper)
+from ibjps.cli import plan_cmd as _plan_cmd  # noqa: E402,F401  (registers plan)
+from ibjps.cli._core import COMMANDS, EXIT_OK, EXIT_USER_ERROR, PROG, build_parser, command, main, resolve_map
+from ibjps.cli._core import user_error_message as user_error_message
+from ibjps.cli.paper_cmds import run_demo as run_demo
+
+__all__ = ["COMMANDS", "EXIT_OK", "EXIT_USER_ERROR", "PROG", "build_parser", "command", "main", "resolve_map",
+           "run_demo"]
