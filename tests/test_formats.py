@@ -403,7 +403,7 @@ MALFORMED = [
     ("garbage.yaml", RANDOM, ANY_LINE, "binary|UTF-8"),
     ("unknown.ext", b"...", None, r"unsupported.*\.map.*\.yaml"),
     ("arena.map.scen", b"version 1\n", None, "load_scenarios"),
-    ("recorded.bag", b"#ROSBAG V2.0\n", None, "'ros' extra"),
+    ("recorded.bag", b"#ROSBAG V2.0\n", None, "cannot read the bag"),
 ]
 
 

@@ -11,7 +11,8 @@ plain image)
 ``.npy``                               :func:`load_npy`            :func:`save_npy`
 ``.txt .asc .grid``                    :func:`load_ascii`          :func:`save_ascii`
 ``.scen``                              use :func:`load_scenarios`
-``.bag``                               needs the ``ros`` extra
+``.bag`` ``.db3`` ``.mcap``, a ROS 2   :func:`ibjps.ros.bag.load_bag`
+bag directory                          (the ``ros`` extra)
 =====================================  ==========================  =============================
 
 Every malformed input raises :class:`ibjps.errors.MapFormatError` naming the file (and line where it
@@ -84,12 +85,10 @@ SAVERS = {
 
 
 def _load_bag(path, **options) -> GridMap:
-    # ---- HOOK: rosbag loader -------------------------------------------------------------------------
-    # Reading an OccupancyGrid from a .bag is added by a separate issue (optional ``ros`` extra,
-    # ``rosbags``). Replace this function and keep the entry in ``_SPECIAL`` below.
-    raise MapFormatError(
-        path, "reading maps from ROS bags needs the optional 'ros' extra (pip install 'ibjps[ros]'), "
-        "which is not available in this version; export the map with map_saver (YAML + PGM) instead")
+    """An OccupancyGrid from a ROS 1 or ROS 2 bag (``topic=``, ``index=``, ...; see :mod:`ibjps.ros.bag`)."""
+    from ibjps.ros.bag import load_bag  # lazy: the ros layer sits above grid, and needs the 'ros' extra
+
+    return load_bag(path, **options)
 
 
 def _load_scen(path, **options) -> GridMap:
@@ -98,7 +97,7 @@ def _load_scen(path, **options) -> GridMap:
         "ibjps.grid.formats.map_for_scenarios(path) for the map beside it")
 
 
-_SPECIAL = {".bag": _load_bag, ".scen": _load_scen}
+_SPECIAL = {".bag": _load_bag, ".db3": _load_bag, ".mcap": _load_bag, ".scen": _load_scen}
 
 
 def _supported(table) -> str:
@@ -107,15 +106,18 @@ def _supported(table) -> str:
 
 def load_map(path, **options) -> GridMap:
     """Load a map file, choosing the format by extension. ``options`` go to the format's loader
-    (e.g. ``resolution=``, ``origin=``, ``unknown=``, ``threshold=``, ``max_cells=``)."""
+    (e.g. ``resolution=``, ``origin=``, ``unknown=``, ``threshold=``, ``max_cells=``; ``topic=`` for bags)."""
     path = _common.as_path(path)
     ext = path.suffix.lower()
     if ext in _SPECIAL:
         return _SPECIAL[ext](path, **options)
+    if path.is_dir() and (path / "metadata.yaml").is_file():  # a ROS 2 bag directory
+        return _load_bag(path, **options)
     loader = LOADERS.get(ext)
     if loader is None:
         raise MapFormatError(path, f"unsupported map file extension {ext or '(none)'!r}; supported: "
-                             f"{_supported(LOADERS)} (and .scen via load_scenarios)")
+                             f"{_supported(LOADERS)}, bags (.bag .db3 .mcap, ROS 2 bag directories) and .scen via "
+                             "load_scenarios")
     _common.check_exists(path)
     return loader(path, **options)
 
