@@ -1,8 +1,8 @@
-"""Helpers shared by the benchmark scripts: machine info, an independent path check, statistics, Markdown.
+"""Helpers shared by the benchmark scripts: machine info, the independent path check, statistics, Markdown.
 
-Nothing here imports the planner's own path code: the validity check below is written from the movement rule
-(8-connected, cardinal 1, diagonal sqrt(2), a diagonal step needs both cardinal cells it passes between to be
-free), so a planner bug cannot hide behind a shared helper.
+The path check is :func:`ibjps.path.validity.check_cells`, which imports none of the planners' code: it is
+written from the movement rule (8-connected, cardinal 1, diagonal sqrt(2), a diagonal step needs both cardinal
+cells it passes between to be free), so a planner bug cannot hide behind a shared helper.
 """
 
 from __future__ import annotations
@@ -17,6 +17,8 @@ from importlib import metadata
 from pathlib import Path
 
 import numpy as np
+
+from ibjps.path.validity import check_cells
 
 REPO = Path(__file__).resolve().parents[1]
 SQRT2 = math.sqrt(2.0)
@@ -98,51 +100,11 @@ NOISE_NOTE = ("Absolute times are noisy: this is a shared 2-core box and other w
 
 # --------------------------------------------------------------------------- path check
 def check_path(blocked: np.ndarray, cells, start, goal, corner_cutting: bool = False) -> tuple[bool, str, float]:
-    """Check a dense cell path ``cells`` ((N, 2) of (x, y)) on ``blocked[y, x]``.
-
-    Returns ``(valid, reason, length)``: the path must start at ``start`` and end at ``goal``, every cell must be
-    on the map and free, every step must go to one of the 8 neighbours, and (unless ``corner_cutting``) a
-    diagonal step needs both cardinal cells it passes between free. ``length`` is the step-by-step cost
-    (1 per cardinal step, sqrt(2) per diagonal step), computed even when the path is invalid (inf if the
-    steps are not unit steps).
-    """
-    c = np.asarray(cells, dtype=np.int64).reshape(-1, 2)
-    if len(c) == 0:
-        return False, "empty path", math.inf
-    h, w = blocked.shape
-    x, y = c[:, 0], c[:, 1]
-    d = np.diff(c, axis=0)
-    adx, ady = np.abs(d[:, 0]), np.abs(d[:, 1])
-    unit = (adx <= 1) & (ady <= 1) & ((adx + ady) > 0)
-    n_diag = int(np.count_nonzero(unit & (adx == 1) & (ady == 1)))
-    n_card = int(np.count_nonzero(unit)) - n_diag
-    length = n_card + SQRT2 * n_diag if unit.all() else math.inf
-    if tuple(c[0]) != tuple(start):
-        return False, f"starts at {tuple(c[0])}, not {tuple(start)}", length
-    if tuple(c[-1]) != tuple(goal):
-        return False, f"ends at {tuple(c[-1])}, not {tuple(goal)}", length
-    inside = (x >= 0) & (x < w) & (y >= 0) & (y < h)
-    if not inside.all():
-        k = int(np.argmin(inside))
-        return False, f"cell {tuple(c[k])} off the map", length
-    free = ~blocked[y, x]
-    if not free.all():
-        k = int(np.argmin(free))
-        return False, f"cell {tuple(c[k])} blocked", length
-    if not unit.all():
-        k = int(np.argmin(unit))
-        return False, f"step {tuple(c[k])}->{tuple(c[k + 1])} is not to a neighbour", length
-    diag = (adx == 1) & (ady == 1)
-    if diag.any():
-        x0, y0 = x[:-1][diag], y[:-1][diag]
-        x1, y1 = x[1:][diag], y[1:][diag]
-        side_a = ~blocked[y0, x1]  # (x1, y0)
-        side_b = ~blocked[y1, x0]  # (x0, y1)
-        ok = (side_a | side_b) if corner_cutting else (side_a & side_b)
-        if not ok.all():
-            k = int(np.argmin(ok))
-            return False, f"corner cut at ({x0[k]}, {y0[k]})->({x1[k]}, {y1[k]})", length
-    return True, "", length
+    """``(valid, reason, length)`` of a dense cell path ``cells`` ((N, 2) of (x, y)) on ``blocked[y, x]``: see
+    :func:`ibjps.path.validity.check_cells` (the check ``ibjps bench`` uses; plain numpy, written from the
+    movement rule, not from the planners)."""
+    c = check_cells(blocked, cells, start, goal, corner_cutting=corner_cutting)
+    return c.valid, c.reason, c.length
 
 
 def polyline_length(points) -> float:

@@ -51,6 +51,7 @@ from _bench_common import (  # noqa: E402
     pct,
     polyline_length,
 )
+from ibjps.experiments.peers import PEER_MODULES, PEER_NAMES, make_peers  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 DEFAULT_DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "movingai"
@@ -58,7 +59,7 @@ WARTHOG_CSV = HERE / "data" / "warthog_jps.csv"
 DEFAULT_ALGORITHMS = ("astar", "jps", "bjps", "ibjps")
 #: presets that must return the optimal 8-connected length (checked against the scenario file)
 OPTIMAL = {"dijkstra", "astar", "a*", "jps", "bjps", "JPS", "BJPS"}
-PEERS = ("tcod", "pyastar2d", "pathfinding", "pmp")
+PEERS = PEER_NAMES
 WARTHOG_TARGET = 3.0  # ours / warthog, jps mean search time, every 512x512 map
 TCOD_TARGET = 10.0  # tcod / ours, end to end, every 512x512 map
 
@@ -110,156 +111,23 @@ class OursRunner(Runner):
         }
 
 
-class TcodRunner(Runner):
-    """tcod.path.Pathfinder over a CustomGraph: 8 edges, costs 10000/14142, each diagonal edge only where both
-    cardinal cells beside it are free (a per-direction condition array), octile A* heuristic. The graph and the
-    Pathfinder are built once per map (``build_s``); each query is ``clear`` + ``add_root`` + ``path_to``."""
+class PeerRunner(Runner):
+    """A peer library through its adapter in :mod:`ibjps.experiments.peers` (the configuration ``ibjps bench
+    --peers`` uses too): tcod with a no-corner-cutting CustomGraph, pyastar2d (corner cutting, diagonal cost 1),
+    pathfinding's AStarFinder / BiAStarFinder, pmp's JPS."""
 
-    def __init__(self, blocked: np.ndarray, budget_s: float):
-        super().__init__(name="tcod", kind="peer", budget_s=budget_s,
-                         note="CustomGraph, condition arrays for no corner cutting, 10000/14142, A*")
-        import tcod.path
-
-        t0 = time.perf_counter()
-        h, w = blocked.shape
-        free = ~blocked
-        cost = free.astype(np.int8)  # cost of moving *into* a cell; 0 = blocked
-        pad = np.zeros((h + 2, w + 2), dtype=bool)
-        pad[1:-1, 1:-1] = free
-        graph = tcod.path.CustomGraph((h, w))
-        for dy, dx in ((-1, 0), (1, 0), (0, -1), (0, 1)):
-            graph.add_edge((dy, dx), 10000, cost=cost)
-        for dy, dx in ((-1, -1), (-1, 1), (1, -1), (1, 1)):
-            # condition is read at the source cell (y, x): both (y+dy, x) and (y, x+dx) must be free
-            cond = pad[1 + dy:1 + dy + h, 1:1 + w] & pad[1:1 + h, 1 + dx:1 + dx + w]
-            graph.add_edge((dy, dx), 14142, cost=cost, condition=cond.astype(np.int8))
-        graph.set_heuristic(cardinal=10000, diagonal=14142)
-        self.pf = tcod.path.Pathfinder(graph)
-        self.build_s = time.perf_counter() - t0
+    def __init__(self, adapter, budget_s: float, max_queries: int | None = None):
+        super().__init__(name=adapter.name, kind="peer", budget_s=budget_s, max_queries=max_queries,
+                         optimal=adapter.optimal, corner_cutting_model=adapter.corner_cutting,
+                         build_s=adapter.build_s, note=adapter.note)
+        self.adapter = adapter
 
     def query(self, sc):
-        pf = self.pf
-        (sx, sy), (gx, gy) = sc.start, sc.goal
-        t0 = time.perf_counter()
-        pf.clear()
-        pf.add_root((sy, sx))
-        path = pf.path_to((gy, gx))
-        wall = time.perf_counter() - t0
-        cells = np.asarray(path)[:, ::-1]
-        found = len(cells) > 0 and tuple(cells[-1]) == (gx, gy) and (len(cells) > 1 or sc.start == sc.goal)
-        return {"found": bool(found), "cells": cells if found else None, "wall_s": wall}
-
-
-class Pyastar2dRunner(Runner):
-    """pyastar2d.astar_path with allow_diagonal=True: it cuts corners and charges a diagonal like a cardinal
-    step, so its paths are judged (validity, length) under our movement model and mostly fail it."""
-
-    def __init__(self, blocked: np.ndarray, budget_s: float):
-        super().__init__(name="pyastar2d", kind="peer", budget_s=budget_s, optimal=True,
-                         corner_cutting_model=True,
-                         note="allow_diagonal=True: corner cutting, diagonal cost 1 (not our model)")
-        import pyastar2d
-
-        self._astar = pyastar2d.astar_path
-        t0 = time.perf_counter()
-        self.weights = np.where(blocked, np.inf, 1.0).astype(np.float32)
-        self.build_s = time.perf_counter() - t0
-
-    def query(self, sc):
-        (sx, sy), (gx, gy) = sc.start, sc.goal
-        t0 = time.perf_counter()
-        path = self._astar(self.weights, (sy, sx), (gy, gx), allow_diagonal=True)
-        wall = time.perf_counter() - t0
-        if path is None:
-            return {"found": False, "cells": None, "wall_s": wall}
-        return {"found": True, "cells": np.asarray(path)[:, ::-1], "wall_s": wall}
-
-
-class PathfindingRunner(Runner):
-    """pathfinding (pure Python): AStarFinder or BiAStarFinder with DiagonalMovement.only_when_no_obstacle.
-    The Grid is built once per map (``build_s``); each query calls ``grid.cleanup()`` (timed, part of the
-    query, reported as ``reset_s`` too) then ``find_path``."""
-
-    def __init__(self, grid_pf, finder_name: str, budget_s: float, max_queries: int):
-        from pathfinding.core.diagonal_movement import DiagonalMovement
-        from pathfinding.finder.a_star import AStarFinder
-        from pathfinding.finder.bi_a_star import BiAStarFinder
-
-        cls = {"AStarFinder": AStarFinder, "BiAStarFinder": BiAStarFinder}[finder_name]
-        super().__init__(name=f"pathfinding.{finder_name}", kind="peer", budget_s=budget_s,
-                         max_queries=max_queries, optimal=(finder_name == "AStarFinder"),
-                         note="DiagonalMovement.only_when_no_obstacle" +
-                              ("" if finder_name == "AStarFinder" else "; bidirectional, not optimal"))
-        self.grid_pf = grid_pf
-        self.finder = cls(diagonal_movement=DiagonalMovement.only_when_no_obstacle)
-
-    def query(self, sc):
-        g = self.grid_pf
-        (sx, sy), (gx, gy) = sc.start, sc.goal
-        t0 = time.perf_counter()
-        g.cleanup()
-        t1 = time.perf_counter()
-        path, _runs = self.finder.find_path(g.node(sx, sy), g.node(gx, gy), g)
-        wall = time.perf_counter() - t0
-        cells = np.array([(p.x, p.y) if hasattr(p, "x") else tuple(p) for p in path], dtype=np.int64)
-        found = len(cells) > 0
-        return {"found": found, "cells": cells if found else None, "wall_s": wall, "reset_s": t1 - t0}
-
-
-def _build_pathfinding_grid(blocked):
-    from pathfinding.core.grid import Grid
-
-    t0 = time.perf_counter()
-    g = Grid(matrix=(~blocked).astype(np.int8).tolist())
-    return g, time.perf_counter() - t0
-
-
-def densify(points) -> np.ndarray:
-    """Expand (x, y) waypoints joined by 8-direction runs into unit steps (other segments are left as they
-    are, so the path check reports them)."""
-    p = np.asarray(points, dtype=np.int64).reshape(-1, 2)
-    if len(p) < 2:
-        return p
-    out = [p[:1]]
-    for a, b in zip(p[:-1], p[1:], strict=True):
-        d = b - a
-        n = int(max(abs(d[0]), abs(d[1])))
-        if n > 1 and (d[0] == 0 or d[1] == 0 or abs(d[0]) == abs(d[1])):
-            steps = np.arange(1, n + 1)[:, None] * np.sign(d)[None, :]
-            out.append(a[None, :] + steps)
-        else:
-            out.append(b[None, :])
-    return np.concatenate(out)
-
-
-class PmpRunner(Runner):
-    """python-motion-planning (2.x) JPS, only if it is already installed (it is not installed by this project:
-    it pulls about 1.3 GB). This adapter follows the 2.x API (Grid(bounds, type_map) indexed [x, y],
-    JPS(map_, start, goal).plan()); its paths are densified and checked like everyone else's."""
-
-    def __init__(self, blocked: np.ndarray, budget_s: float, max_queries: int):
-        super().__init__(name="pmp.JPS", kind="peer", budget_s=budget_s, max_queries=max_queries,
-                         note="python-motion-planning JPS (pure Python, very slow)")
-        from python_motion_planning.common import TYPES, Grid
-        from python_motion_planning.path_planner import JPS
-
-        t0 = time.perf_counter()
-        h, w = blocked.shape
-        type_map = np.where(blocked.T, TYPES.OBSTACLE, TYPES.FREE).astype(np.int8)
-        self.map = Grid(bounds=[[0, w], [0, h]], type_map=type_map)
-        self.cls = JPS
-        self.build_s = time.perf_counter() - t0
-
-    def query(self, sc):
-        t0 = time.perf_counter()
-        planner = self.cls(map_=self.map, start=tuple(sc.start), goal=tuple(sc.goal))
-        path, info = planner.plan()
-        wall = time.perf_counter() - t0
-        ok = bool(info.get("success")) if isinstance(info, dict) else bool(path)
-        if not ok or not path:
-            return {"found": False, "cells": None, "wall_s": wall}
-        pts = np.rint(np.asarray(path, dtype=float)).astype(np.int64)
-        return {"found": True, "cells": densify(pts), "wall_s": wall}
+        a = self.adapter.query(sc.start, sc.goal)
+        q = {"found": a.found, "cells": a.cells, "wall_s": a.wall_s}
+        if a.reset_s is not None:
+            q["reset_s"] = a.reset_s
+        return q
 
 
 # =========================================================================== sampling and data
@@ -352,18 +220,14 @@ def run_map(name, map_path, scen_path, args, algorithms, peers, notes) -> dict:
     planner = ibjps.Planner(grid)
     runners: list[Runner] = [OursRunner(planner, alg, args.budget_s, args.repeat) for alg in algorithms]
     if "tcod" in peers:
-        runners.append(TcodRunner(blocked, args.budget_s))
+        runners += [PeerRunner(a, args.budget_s) for a in make_peers("tcod", blocked)]
     if "pyastar2d" in peers:
-        runners.append(Pyastar2dRunner(blocked, args.budget_s))
+        runners += [PeerRunner(a, args.budget_s) for a in make_peers("pyastar2d", blocked)]
     if "pathfinding" in peers:
-        gpf, build = _build_pathfinding_grid(blocked)
-        for finder in ("AStarFinder", "BiAStarFinder"):
-            r = PathfindingRunner(gpf, finder, args.slow_budget_s, args.pathfinding_max)
-            r.build_s = build
-            runners.append(r)
+        runners += [PeerRunner(a, args.slow_budget_s, args.pathfinding_max) for a in make_peers("pathfinding", blocked)]
     if "pmp" in peers:
         try:
-            runners.append(PmpRunner(blocked, args.pmp_budget_s, args.pmp_max))
+            runners += [PeerRunner(a, args.pmp_budget_s, args.pmp_max) for a in make_peers("pmp", blocked)]
         except Exception as exc:  # noqa: BLE001 - an incompatible peer must not stop the benchmark
             notes.append(f"pmp on {name}: adapter failed ({type(exc).__name__}: {exc}); skipped")
 
@@ -679,8 +543,7 @@ def main(argv=None) -> int:
             raise SystemExit(f"bench_search: unknown algorithm {a!r}; choose from {', '.join(ibjps.algorithm_names())}")
     req_peers = [] if args.peers.strip().lower() in ("", "none") else [x for x in args.peers.split(",") if x]
     notes, peers = [], []
-    modules = {"tcod": "tcod", "pyastar2d": "pyastar2d", "pathfinding": "pathfinding",
-               "pmp": "python_motion_planning"}
+    modules = PEER_MODULES
     for peer in req_peers:
         if peer not in modules:
             raise SystemExit(f"bench_search: unknown peer {peer!r}; choose from {', '.join(PEERS)}")
