@@ -39,7 +39,7 @@ import numpy as np
 
 from ibjps.grid.formats import load_map
 from ibjps.grid.formats.scenarios import load_scenarios, validate_scenarios
-from ibjps.path.validity import check_cells
+from ibjps.path.validity import check_cells, densify
 from ibjps.search.presets import resolve
 
 SQRT2 = math.sqrt(2.0)
@@ -460,7 +460,10 @@ def _plan_ours(st: _MapState, q: Query, algorithm: str, cfg, repeats: int) -> Ro
     extra = {"expansions": int(res.nodes_expanded), "generated": int(res.nodes_generated), "time_s": best_t,
              "wall_s": best_w}
     if res.found:
-        check = check_cells(st.blocked, res.cells(), q.start, q.goal, corner_cutting=cfg.corner_cutting)
+        # unpruned waypoints must be joined by 8-direction runs: expanded step by step (a segment that is no
+        # such run stays one jump and fails the check); pruned any-angle segments: the exact cell traversal
+        cells = res.cells() if cfg.prune else densify(res.waypoints)
+        check = check_cells(st.blocked, cells, q.start, q.goal, corner_cutting=cfg.corner_cutting)
         if check.valid and not cfg.prune and abs(check.length - res.length) > 1e-9 * max(1.0, res.length):
             extra["length_mismatch"] = (f"reported length {res.length!r} != the path's step length "
                                         f"{check.length!r}")

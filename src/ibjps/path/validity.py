@@ -75,17 +75,18 @@ def check_cells(blocked: np.ndarray, cells, start, goal, corner_cutting: bool = 
 
 
 def densify(points) -> np.ndarray:
-    """Expand ``(x, y)`` waypoints joined by straight or diagonal runs into unit steps. Other segments are left
-    as they are (one jump), so :func:`check_cells` reports them."""
+    """Expand ``(x, y)`` waypoints joined by straight or diagonal runs into unit steps (vectorised). A segment
+    that is not such a run is left as one jump, so :func:`check_cells` reports it; repeated waypoints are
+    dropped."""
     p = np.asarray(points, dtype=np.int64).reshape(-1, 2)
     if len(p) < 2:
-        return p
-    out = [p[:1]]
-    for a, b in zip(p[:-1], p[1:], strict=True):
-        d = b - a
-        n = int(max(abs(d[0]), abs(d[1])))
-        if n > 1 and (d[0] == 0 or d[1] == 0 or abs(d[0]) == abs(d[1])):
-            out.append(a[None, :] + np.arange(1, n + 1)[:, None] * np.sign(d)[None, :])
-        elif n > 0:
-            out.append(b[None, :])
-    return np.concatenate(out)
+        return p.copy()
+    d = np.diff(p, axis=0)
+    adx, ady = np.abs(d[:, 0]), np.abs(d[:, 1])
+    n = np.maximum(adx, ady)
+    run = (adx == 0) | (ady == 0) | (adx == ady)
+    step = np.where(run[:, None], np.sign(d), d)  # a non-run segment: one step of its whole extent
+    n = np.where(run, n, 1)
+    seg = np.repeat(np.arange(len(d)), n)
+    k = np.arange(1, seg.size + 1) - np.repeat(np.cumsum(n) - n, n)
+    return np.concatenate([p[:1], p[seg] + step[seg] * k[:, None]])
