@@ -81,7 +81,7 @@ def _bench_args(p: argparse.ArgumentParser) -> None:
     ex.add_argument("--scheduler", metavar="tcp://HOST:PORT",
                     help="run on the Dask distributed cluster with this scheduler (the 'distributed' extra)")
     p.add_argument("--chunk-size", type=_positive_int, metavar="N",
-                   help="queries per unit of work (default: about 8 per worker; a chunk never spans two maps)")
+                   help="queries per unit of work (default: about 16 chunks per worker; a chunk never spans two maps)")
     p.add_argument("--out", default="ibjps-bench", metavar="DIR", help="output directory (default: ./ibjps-bench)")
     p.add_argument("--overwrite", action="store_true", help="replace existing result files in --out")
     p.add_argument("--no-plots", action="store_true", help="do not draw the PNG plots")

@@ -347,12 +347,12 @@ def check_algorithms(names: Sequence[str]) -> tuple[str, ...]:
 
 def make_chunks(jobs: Sequence[MapJob], spec: BenchSpec) -> list[Chunk]:
     """Cut the jobs into chunks of one map each: a map's queries are split into equal parts of at most
-    ``chunk_size`` (default: about 8 chunks per worker over the whole run, at least 25 queries each)."""
+    ``chunk_size`` (default: about 16 chunks per worker over the whole run, at least 25 queries each)."""
     total = sum(len(j.queries) for j in jobs)
     size = spec.chunk_size
     if size is None:
         parallel = max(1, spec.workers) if spec.scheduler is None else max(2, spec.workers)
-        size = total if (spec.workers == 0 and spec.scheduler is None) else max(25, math.ceil(total / (8 * parallel)))
+        size = total if (spec.workers == 0 and spec.scheduler is None) else max(25, math.ceil(total / (16 * parallel)))
     if size < 1:
         raise BenchError(f"chunk size must be at least 1, got {size}")
     chunks = []
