@@ -1,0 +1,295 @@
+"""The robot's local map: the known static map plus the obstacles its laser has sensed, and exact clearance.
+
+Cells sensed as hit are marked; cells a beam passes through are cleared (costmap_2d's raytrace clearing), so
+a moving obstacle leaves no trail. Clearance is the exact Euclidean distance from a point to the nearest
+blocked cell *square* (cells outside the map count as blocked): a centre-distance transform gives a lower
+bound that skips the exact search for points far from everything.
+
+Coordinates: world metres (ROS, y up) at the API; the kernels work in grid units, where cell (x, y) covers
+``[x - 0.5, x + 0.5] x [y - 0.5, y + 0.5]`` (x = column, y = row, row 0 at the top), so a world point maps to
+``gx = u / res - 0.5``, ``gy = H - v / res - 0.5`` with (u, v) the point in the map frame.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ibjps.grid.gridmap import GridMap
+
+SQRT1_2 = math.sqrt(0.5)
+
+
+@njit(cache=True, inline="always")
+def world_to_grid(wx, wy, tf):
+    """World point -> continuous grid coordinates; ``tf`` = (ox, oy, cos, sin, res, height)."""
+    du = wx - tf[0]
+    dv = wy - tf[1]
+    u = tf[2] * du + tf[3] * dv
+    v = -tf[3] * du + tf[2] * dv
+    return u / tf[4] - 0.5, tf[5] - v / tf[4] - 0.5
+
+
+@njit(cache=True)
+def point_clearance(blocked, dist_lb, gx, gy, cap):
+    """min(cap, distance in cells from (gx, gy) to the nearest blocked square); outside the map is blocked.
+
+    ``dist_lb[y, x]`` is the distance from the centre of cell (x, y) to the nearest blocked centre (cells)."""
+    H, W = blocked.shape
+    cx = int(math.floor(gx + 0.5))
+    cy = int(math.floor(gy + 0.5))
+    if cx < 0 or cy < 0 or cx >= W or cy >= H:
+        return 0.0
+    if blocked[cy, cx]:
+        return 0.0
+    off = math.hypot(gx - cx, gy - cy)
+    lb = dist_lb[cy, cx] - off - SQRT1_2
+    if lb >= cap:
+        return cap
+    # a blocked centre lies within dist_lb + off of the point: nothing farther can be nearer than it
+    reach = min(cap, dist_lb[cy, cx] + off)
+    k = int(math.ceil(reach + 1.5))  # a square within reach: centre within reach + 0.71
+    best = cap
+    for y in range(cy - k, cy + k + 1):
+        dy = abs(gy - y) - 0.5
+        if dy < 0.0:
+            dy = 0.0
+        if dy >= best:
+            continue
+        for x in range(cx - k, cx + k + 1):
+            if 0 <= x < W and 0 <= y < H and not blocked[y, x]:
+                continue
+            dx = abs(gx - x) - 0.5
+            if dx < 0.0:
+                dx = 0.0
+            d = math.hypot(dx, dy)
+            if d < best:
+                best = d
+    return best
+
+
+@njit(cache=True, inline="always")
+def _pt_seg(px, py, ax, ay, bx, by):
+    dx, dy = bx - ax, by - ay
+    L2 = dx * dx + dy * dy
+    t = 0.0
+    if L2 > 0.0:
+        t = min(1.0, max(0.0, ((px - ax) * dx + (py - ay) * dy) / L2))
+    return math.hypot(px - ax - t * dx, py - ay - t * dy)
+
+
+@njit(cache=True, inline="always")
+def _pt_box(px, py, x, y):
+    dx = max(abs(px - x) - 0.5, 0.0)
+    dy = max(abs(py - y) - 0.5, 0.0)
+    return math.hypot(dx, dy)
+
+
+@njit(cache=True)
+def segment_square_distance(ax, ay, bx, by, x, y):
+    """Exact distance from segment a-b to the square of cell (x, y) (0 when they meet). Two disjoint convex
+    shapes are nearest at a vertex of one of them: an end of the segment or a corner of the square."""
+    # Liang-Barsky: does the segment enter [x-0.5, x+0.5] x [y-0.5, y+0.5]?
+    t0, t1 = 0.0, 1.0
+    dx, dy = bx - ax, by - ay
+    meets = True
+    for k in range(4):
+        if k == 0:
+            pk, qk = -dx, ax - (x - 0.5)
+        elif k == 1:
+            pk, qk = dx, (x + 0.5) - ax
+        elif k == 2:
+            pk, qk = -dy, ay - (y - 0.5)
+        else:
+            pk, qk = dy, (y + 0.5) - ay
+        if pk == 0.0:
+            if qk < 0.0:
+                meets = False
+                break
+        else:
+            r = qk / pk
+            if pk < 0.0:
+                t0 = max(t0, r)
+            else:
+                t1 = min(t1, r)
+            if t0 > t1:
+                meets = False
+                break
+    if meets:
+        return 0.0
+    d = min(_pt_box(ax, ay, x, y), _pt_box(bx, by, x, y))
+    d = min(d, _pt_seg(x - 0.5, y - 0.5, ax, ay, bx, by), _pt_seg(x + 0.5, y - 0.5, ax, ay, bx, by))
+    return min(d, _pt_seg(x - 0.5, y + 0.5, ax, ay, bx, by), _pt_seg(x + 0.5, y + 0.5, ax, ay, bx, by))
+
+
+@njit(cache=True)
+def segment_clearance(blocked, ax, ay, bx, by, cap):
+    """min(cap, exact distance in cells from segment a-b (grid units) to the nearest blocked square); cells
+    off the map count as blocked."""
+    H, W = blocked.shape
+    k = int(math.ceil(cap + 0.5))
+    x_lo = int(math.floor(min(ax, bx) + 0.5)) - k
+    x_hi = int(math.floor(max(ax, bx) + 0.5)) + k
+    y_lo = int(math.floor(min(ay, by) + 0.5)) - k
+    y_hi = int(math.floor(max(ay, by) + 0.5)) + k
+    best = cap
+    for y in range(y_lo, y_hi + 1):
+        for x in range(x_lo, x_hi + 1):
+            if 0 <= x < W and 0 <= y < H and not blocked[y, x]:
+                continue
+            d = segment_square_distance(ax, ay, bx, by, x, y)
+            if d < best:
+                best = d
+                if best == 0.0:
+                    return 0.0
+    return best
+
+
+@njit(cache=True)
+def _clearances(blocked, dist_lb, gxs, gys, cap, out):
+    for i in range(gxs.shape[0]):
+        out[i] = point_clearance(blocked, dist_lb, gxs[i], gys[i], cap)
+
+
+@njit(cache=True)
+def _raytrace(sensed, static_blocked, gx0, gy0, gxs, gys, hits):
+    """Clear the sensed cells crossed by each beam from (gx0, gy0) to (gxs[i], gys[i]), then mark the end
+    cells of the beams that hit (``hits[i]``). Returns the number of cells whose state changed.
+
+    Clearing all beams before marking any (as costmap_2d's obstacle layer does) keeps a cell that this scan
+    saw as an obstacle: a neighbouring beam that grazes its corner would otherwise clear it again."""
+    H, W = sensed.shape
+    changed = 0
+    for i in range(gxs.shape[0]):
+        ax, ay, bx, by = gx0, gy0, gxs[i], gys[i]
+        ix = int(math.floor(ax + 0.5))
+        iy = int(math.floor(ay + 0.5))
+        ex = int(math.floor(bx + 0.5))
+        ey = int(math.floor(by + 0.5))
+        dx, dy = bx - ax, by - ay
+        sx = 1 if dx > 0 else -1
+        sy = 1 if dy > 0 else -1
+        tdx = abs(1.0 / dx) if dx != 0.0 else 1e300
+        tdy = abs(1.0 / dy) if dy != 0.0 else 1e300
+        tx = ((ix + 0.5 * sx) - ax) / dx if dx != 0.0 else 1e300
+        ty = ((iy + 0.5 * sy) - ay) / dy if dy != 0.0 else 1e300
+        n = abs(ex - ix) + abs(ey - iy)
+        for _ in range(n):  # every cell before the end cell is seen free
+            if 0 <= ix < W and 0 <= iy < H and sensed[iy, ix]:
+                sensed[iy, ix] = 0
+                changed += 1
+            if tx < ty:
+                ix += sx
+                tx += tdx
+            else:
+                iy += sy
+                ty += tdy
+        if not hits[i] and 0 <= ex < W and 0 <= ey < H and sensed[ey, ex]:
+            sensed[ey, ex] = 0  # the beam reached its full range inside this cell: nothing there
+            changed += 1
+    for i in range(gxs.shape[0]):
+        if hits[i]:
+            ex = int(math.floor(gxs[i] + 0.5))
+            ey = int(math.floor(gys[i] + 0.5))
+            if 0 <= ex < W and 0 <= ey < H and not sensed[ey, ex] and not static_blocked[ey, ex]:
+                sensed[ey, ex] = 1
+                changed += 1
+    return changed
+
+
+class LocalMap:
+    """A known :class:`~ibjps.GridMap` plus a layer of sensed obstacles, with exact clearance queries.
+
+    The sensed layer never changes the static map: clearing a beam only forgets sensed cells.
+    """
+
+    def __init__(self, grid: GridMap):
+        self.grid = grid
+        self.static_blocked = np.ascontiguousarray(grid.blocked, dtype=np.bool_)
+        self.sensed = np.zeros(grid.shape, dtype=np.uint8)
+        ox, oy, yaw = grid.origin
+        self.tf = np.array([ox, oy, math.cos(yaw), math.sin(yaw), grid.resolution, grid.height], dtype=np.float64)
+        self.version = 0  # bumped on every change of the sensed layer
+        self._cache = None  # (version, blocked, dist_lb)
+
+    # ------------------------------------------------------------------ coordinates
+    def to_grid(self, xy) -> np.ndarray:
+        """World points (N, 2) -> continuous grid coordinates (N, 2)."""
+        xy = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+        c, s, res, h = self.tf[2], self.tf[3], self.tf[4], self.tf[5]
+        du, dv = xy[:, 0] - self.tf[0], xy[:, 1] - self.tf[1]
+        return np.stack([(c * du + s * dv) / res - 0.5, h - (-s * du + c * dv) / res - 0.5], axis=1)
+
+    # ------------------------------------------------------------------ sensing
+    def mark_points(self, xy) -> int:
+        """Mark the cells containing world points ``xy`` as sensed obstacles; returns how many were new."""
+        g = self.to_grid(xy)
+        if g.size == 0:
+            return 0
+        ix = np.floor(g[:, 0] + 0.5).astype(np.int64)
+        iy = np.floor(g[:, 1] + 0.5).astype(np.int64)
+        ok = (ix >= 0) & (iy >= 0) & (ix < self.grid.width) & (iy < self.grid.height) & np.isfinite(g).all(axis=1)
+        ix, iy = ix[ok], iy[ok]
+        new = (self.sensed[iy, ix] == 0) & ~self.static_blocked[iy, ix]
+        count = int(np.count_nonzero(new))
+        if count:
+            self.sensed[iy[new], ix[new]] = 1
+            self.version += 1
+        return count
+
+    def update_scan(self, origin_xy, end_xy, hit) -> int:
+        """Integrate one laser scan: beams from ``origin_xy`` to ``end_xy`` (N, 2, world metres); ``hit[i]``
+        tells whether beam i ended on an obstacle (False: max range, nothing seen). Returns cells changed."""
+        g0 = self.to_grid(origin_xy)[0]
+        g = self.to_grid(end_xy)
+        hit = np.ascontiguousarray(np.asarray(hit, dtype=np.bool_).reshape(-1))
+        ok = np.isfinite(g).all(axis=1)
+        changed = _raytrace(self.sensed, self.static_blocked, float(g0[0]), float(g0[1]),
+                            np.ascontiguousarray(g[ok, 0]), np.ascontiguousarray(g[ok, 1]), hit[ok])
+        if changed:
+            self.version += 1
+        return int(changed)
+
+    def forget_sensed(self, centre_xy=None, keep_within_m: float = 0.0) -> None:
+        """Forget sensed obstacles (all, or those farther than ``keep_within_m`` from ``centre_xy``)."""
+        if centre_xy is None:
+            self.sensed[:] = 0
+        else:
+            g = self.to_grid(centre_xy)[0]
+            yy, xx = np.indices(self.sensed.shape)
+            far = np.hypot(xx - g[0], yy - g[1]) * self.grid.resolution > keep_within_m
+            self.sensed[far] = 0
+        self.version += 1
+
+    # ------------------------------------------------------------------ queries
+    def arrays(self):
+        """``(blocked, dist_lb)``: combined occupancy and the centre-distance lower-bound field (cells)."""
+        if self._cache is None or self._cache[0] != self.version:
+            from scipy import ndimage
+
+            blocked = self.static_blocked | (self.sensed != 0)
+            padded = np.pad(~blocked, 1, constant_values=False)
+            dist = ndimage.distance_transform_edt(padded)[1:-1, 1:-1]
+            self._cache = (self.version, np.ascontiguousarray(blocked), np.ascontiguousarray(dist))
+        return self._cache[1], self._cache[2]
+
+    @property
+    def blocked(self) -> np.ndarray:
+        return self.arrays()[0]
+
+    def as_gridmap(self) -> GridMap:
+        """The static map with the sensed obstacles blocked (what a replan plans on)."""
+        return self.grid.replace(blocked=self.blocked.copy())
+
+    def clearance(self, xy, cap_m: float = 1e9) -> np.ndarray:
+        """Exact distance (metres, at most ``cap_m``) from world points ``xy`` to the nearest blocked cell
+        square or the map edge; 0 inside an obstacle."""
+        blocked, dist = self.arrays()
+        g = self.to_grid(xy)
+        out = np.empty(len(g))
+        res = self.grid.resolution
+        _clearances(blocked, dist, np.ascontiguousarray(g[:, 0]), np.ascontiguousarray(g[:, 1]),
+                    float(cap_m) / res, out)
+        return out * res

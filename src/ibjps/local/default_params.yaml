@@ -1,0 +1,88 @@
+# ibjps local planner parameters: every name, its default, unit and meaning.
+# Generated from ibjps/local/robot.py and ibjps/local/params.py (python -m ibjps.local.params).
+# Pass a file with any subset of these keys to `ibjps simulate --params FILE` or `ibjps ros`.
+
+# --- robot (FourWheelDiffDrive)
+# a = D/2, half the wheelbase (front-rear distance of the wheel centres), metres.
+half_wheelbase_m: 0.1
+# b = H/2, half the track (left-right distance of the wheel centres), metres.
+half_track_m: 0.103
+# forward speed limit, m/s (ROS ``max_vel_x``).
+max_vel_x: 1.5
+# lowest forward speed the local planner may choose, m/s (ROS ``min_vel_x``; < 0 allows reversing).
+min_vel_x: 0.0
+# angular speed limit, rad/s (ROS ``max_vel_theta``).
+max_vel_theta: 2.0
+# linear acceleration limit, m/s^2 (ROS ``acc_lim_x``); also the braking limit.
+acc_lim_x: 1.5
+# angular acceleration limit, rad/s^2 (ROS ``acc_lim_theta``).
+acc_lim_theta: 4.0
+# limit on every wheel's ground speed |V_A..V_D|, m/s (the motors' limit).
+max_wheel_vel: 2.0
+# radius of the circle that contains the robot, metres (used when ``footprint_m`` is None).
+robot_radius: 0.25
+# optional rectangular footprint ``(length, width)`` in metres, centred on the robot's origin; collision checks
+# then cover the rectangle with circles (see :meth:`collision_circles`).
+footprint_m: null
+# speed of the back-off recovery, m/s (negative = backwards).
+escape_vel: -0.2
+
+# --- DWA and navigation (DWAParams)
+# how often a velocity command is computed, Hz (move_base ``controller_frequency``); the dynamic window is what
+# the acceleration limits reach in one period.
+controller_frequency: 20.0
+# prediction horizon of every trajectory, seconds (ROS ``sim_time``).
+sim_time: 2.0
+# integration steps over the horizon (trajectory points checked and scored).
+sim_steps: 30
+# linear velocity samples in the window (ROS ``vx_samples``).
+vx_samples: 25
+# angular velocity samples in the window (ROS ``vth_samples``); vx_samples x vth_samples >= 1000.
+vth_samples: 41
+# alpha of Eq. (8): weight of Heading, the angle between the trajectory's final yaw and the direction to the
+# local goal, normalised by pi.
+heading_weight: 0.3
+# beta of Eq. (8): weight of Goal, the distance from the trajectory end to the local goal, normalised by the
+# reach ``max_vel_x * sim_time``.
+goal_weight: 1.0
+# gamma of Eq. (8): weight of Path, the distance from the trajectory end to the global path, normalised by the
+# reach ``max_vel_x * sim_time``. 0 gives the classic DWA without a path term.
+path_weight: 0.6
+# sigma of Eq. (8): weight of Occ, ``(occ_range - c) / (occ_range - r)`` for the trajectory's smallest clearance
+# c (0 when c >= occ_range, 1 at contact); trajectories with c below the robot radius are discarded, never
+# scored.
+occdist_weight: 0.3
+# tau of Eq. (8), the overall scale of G; it does not change which trajectory is chosen.
+tau: 1.0
+# clearance beyond which an obstacle no longer costs anything (the Occ term), metres.
+occ_range: 0.5
+# distance along the global path from the robot to the local goal, metres; 0 = ``max_vel_x * sim_time``.
+lookahead: 0.0
+# when (nearly) stopped and facing more than this away from the path ahead, turn on the spot first, rad.
+rotate_to_path_angle: 1.0
+# the goal is reached when the robot's centre is this close, metres (ROS ``xy_goal_tolerance``).
+xy_goal_tolerance: 0.3
+# heading tolerance at the goal, rad (ROS ``yaw_goal_tolerance``); only used when a goal yaw is given.
+yaw_goal_tolerance: 0.2
+# without progress of ``oscillation_distance`` within this time the robot is stuck and recovers, s.
+oscillation_timeout: 6.0
+# progress along the path that resets the oscillation timer, metres (ROS ``oscillation_reset_dist``).
+oscillation_distance: 0.3
+# how long "no valid trajectory" is tolerated before recovering, s (move_base ``controller_patience``).
+controller_patience: 2.0
+# how long a failing global replan is retried before giving up, s (move_base ``planner_patience``).
+planner_patience: 5.0
+# least time between two replans triggered by a blocked path, s (a moving obstacle crossing the path would
+# otherwise trigger one per control step).
+replan_min_interval: 1.0
+# how far ahead along the global path a newly sensed obstacle triggers a replan, metres; 0 = all of it.
+replan_check_distance: 0.0
+# global planner for the first plan and every replan (any of ``ibjps.algorithm_names()``).
+global_planner: ibjps
+# recoveries (replan, rotate in place, back off, clear sensed obstacles) before a goal is aborted.
+max_recoveries: 4
+# distance of the back-off recovery, metres.
+back_off_distance: 0.3
+# sensed obstacles farther than this from the robot are forgotten by the clearing recovery, metres (move_base
+# ``conservative_reset_dist``).
+conservative_reset_dist: 3.0

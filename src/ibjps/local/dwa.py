@@ -1,0 +1,312 @@
+"""The Dynamic Window Approach of the paper's Sec. 3.4, scored with its Eq. (8).
+
+One control step, top to bottom:
+
+1. **Window.** From the current twist (v0, w0), the acceleration limits reach
+   ``[v0 - acc_lim_x T, v0 + acc_lim_x T] x [w0 - acc_lim_theta T, w0 + acc_lim_theta T]`` in one control
+   period T, intersected with the speed limits and the wheel-speed limit of Eq. (7).
+2. **Samples.** ``vx_samples x vth_samples`` (v, w) pairs on a grid over the window (w = 0 included when the
+   window contains it).
+3. **Roll-out.** Every pair is driven at constant (v, w) for ``sim_time`` seconds in ``sim_steps`` exact arc
+   steps -- all pairs in one compiled loop.
+4. **Safety.** A trajectory is discarded when the robot's collision circles come closer to a blocked cell
+   (or the map edge) than their radius anywhere on the horizon. The test is exact: the motion between two
+   steps is an arc whose chord is tested against the blocked squares (segment-to-square distance), with
+   the arc's sagitta added. Because ``sim_time`` is at least the braking time ``max_vel_x / acc_lim_x``
+   (checked), every kept trajectory can also brake to a stop on its own arc before an obstacle: the kept
+   set lies inside Fox, Burgard and Thrun's admissible velocities. The exact test runs in order of cost
+   and stops at the first trajectory that passes (see :func:`evaluate`).
+5. **Score.** ``G(v, w) = tau (alpha Heading + beta Goal + gamma Path + sigma Occ)`` (Eq. 8), each term
+   scaled to [0, 1] by a fixed normaliser (not by the spread of the current samples, which would magnify
+   meaningless differences):
+
+   - Heading: ``|angle from the final yaw to the local goal| / pi``;
+   - Goal: distance from the trajectory end to the local goal / reach, reach = ``max_vel_x * sim_time``;
+   - Path: distance from the trajectory end to the global path (polyline) / reach;
+   - Occ: ``(occ_range - min(c, occ_range)) / occ_range``, c the smallest gap between the robot and an
+     obstacle over the trajectory.
+
+   The smallest G wins. With no trajectory left the robot brakes at its limits along its current arc
+   (``status = "no_trajectory"``), which the window guarantees is possible.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from ibjps.local.costmap import SQRT1_2, LocalMap, segment_clearance, world_to_grid
+from ibjps.local.params import DWAParams
+from ibjps.local.robot import FourWheelDiffDrive
+
+
+@njit(cache=True, inline="always")
+def _seg_dist(px, py, ax, ay, bx, by):
+    dx, dy = bx - ax, by - ay
+    L2 = dx * dx + dy * dy
+    t = 0.0
+    if L2 > 0.0:
+        t = ((px - ax) * dx + (py - ay) * dy) / L2
+        t = min(1.0, max(0.0, t))
+    return math.hypot(px - ax - t * dx, py - ay - t * dy)
+
+
+@njit(cache=True, inline="always")
+def _bilinear(f, gx, gy):
+    H, W = f.shape
+    x = min(max(gx, 0.0), W - 1.0)
+    y = min(max(gy, 0.0), H - 1.0)
+    x0 = min(int(x), W - 2) if W > 1 else 0
+    y0 = min(int(y), H - 2) if H > 1 else 0
+    x1 = min(x0 + 1, W - 1)
+    y1 = min(y0 + 1, H - 1)
+    fx = x - x0
+    fy = y - y0
+    return ((1 - fy) * ((1 - fx) * f[y0, x0] + fx * f[y0, x1]) + fy * ((1 - fx) * f[y1, x0] + fx * f[y1, x1]))
+
+
+@njit(cache=True, inline="always")
+def _advance(x, y, th, v, w, dt):
+    if abs(w) < 1e-9:
+        return x + v * dt * math.cos(th), y + v * dt * math.sin(th), th
+    r = v / w
+    th1 = th + w * dt
+    return x + r * (math.sin(th1) - math.sin(th)), y - r * (math.cos(th1) - math.cos(th)), th1
+
+
+@njit(cache=True)
+def trajectory_free(x0, y0, th0, v, w, dt, steps, circles, blocked, dist_lb, tf):
+    """Exact collision test of one constant-twist trajectory: every circle's motion between two steps is an
+    arc of length ``step``; its chord is tested exactly against the blocked squares (and the map edge) and
+    the arc's sagitta (step^2 / 8R <= step * |w| dt / 8) is added to the radius. Also True when the start
+    pose itself is clear of obstacles and the trajectory never leaves it (v = w = 0)."""
+    res = tf[4]
+    x, y, th = x0, y0, th0
+    for _ in range(steps):
+        x1, y1, th1 = _advance(x, y, th, v, w, dt)
+        c0, s0 = math.cos(th), math.sin(th)
+        c1, s1 = math.cos(th1), math.sin(th1)
+        for k in range(circles.shape[0]):
+            ox, oy, rad = circles[k, 0], circles[k, 1], circles[k, 2]
+            ax, ay = world_to_grid(x + c0 * ox - s0 * oy, y + s0 * ox + c0 * oy, tf)
+            bx, by = world_to_grid(x1 + c1 * ox - s1 * oy, y1 + s1 * ox + c1 * oy, tf)
+            step = (abs(v) + abs(w) * math.hypot(ox, oy)) * dt
+            need = rad + step * abs(w) * dt / 8.0 + 1e-9
+            cx = int(math.floor(bx + 0.5))
+            cy = int(math.floor(by + 0.5))
+            H, W = blocked.shape
+            if cx < 0 or cy < 0 or cx >= W or cy >= H or blocked[cy, cx]:
+                return False
+            # far from everything (the centre-distance field bounds the clearance from below): no exact test
+            lb = (dist_lb[cy, cx] - math.hypot(bx - cx, by - cy) - SQRT1_2) * res - step
+            if lb < need and segment_clearance(blocked, ax, ay, bx, by, need / res + 1e-6) * res < need:
+                return False
+        x, y, th = x1, y1, th1
+    return True
+
+
+@njit(cache=True)
+def evaluate(x0, y0, th0, vs, ws, dt, steps, circles, blocked, dist_lb, tf, goal_x, goal_y, path_xy,
+             weights, reach, occ_range, check_all, cost, gap_out, valid):
+    """Score every sample (vs[i], ws[i]) with Eq. (8) and return the index of the cheapest collision-free
+    one (-1 if none).
+
+    Pass 1 rolls every trajectory out and scores it; the Occ term uses an interpolated clearance (within
+    about half a cell of exact) and a point in a blocked cell rules a trajectory out at once. Pass 2 runs
+    the exact :func:`trajectory_free` test in order of cost and stops at the first trajectory that passes,
+    so the exact test -- the expensive part near obstacles -- usually runs a few times, not for all samples.
+    With ``check_all`` every sample is tested (``valid`` then describes all of them; otherwise samples
+    after the chosen one keep ``valid = True`` untested). ``weights`` = (tau, alpha, beta, gamma, sigma).
+    Allocation-free apart from the sort order."""
+    res = tf[4]
+    n = vs.shape[0]
+    nc = circles.shape[0]
+    H, W = blocked.shape
+    for i in range(n):
+        v = vs[i]
+        w = ws[i]
+        x, y, th = x0, y0, th0
+        ok = True
+        best_gap = occ_range
+        for _ in range(steps):
+            x, y, th = _advance(x, y, th, v, w, dt)
+            c, s = math.cos(th), math.sin(th)
+            for k in range(nc):
+                ox, oy, rad = circles[k, 0], circles[k, 1], circles[k, 2]
+                gx, gy = world_to_grid(x + c * ox - s * oy, y + s * ox + c * oy, tf)
+                cx = int(math.floor(gx + 0.5))
+                cy = int(math.floor(gy + 0.5))
+                if cx < 0 or cy < 0 or cx >= W or cy >= H or blocked[cy, cx]:
+                    ok = False
+                    break
+                # the Occ term's clearance: the centre-distance field less half a cell, interpolated
+                approx = (_bilinear(dist_lb, gx, gy) - 0.5) * res - rad
+                if approx < best_gap:
+                    best_gap = max(approx, 0.0)
+            if not ok:
+                break
+        valid[i] = ok
+        gap_out[i] = best_gap if ok else 0.0
+        if not ok:
+            cost[i] = np.inf
+            continue
+        dgx, dgy = goal_x - x, goal_y - y
+        dgoal = math.hypot(dgx, dgy)
+        heading = 0.0
+        if dgoal > 1e-6:
+            a = math.atan2(dgy, dgx) - th
+            heading = abs(math.atan2(math.sin(a), math.cos(a))) / math.pi
+        dpath = 0.0
+        m = path_xy.shape[0]
+        if m == 1:
+            dpath = math.hypot(x - path_xy[0, 0], y - path_xy[0, 1])
+        elif m > 1:
+            dpath = 1e300
+            for j in range(m - 1):
+                d = _seg_dist(x, y, path_xy[j, 0], path_xy[j, 1], path_xy[j + 1, 0], path_xy[j + 1, 1])
+                if d < dpath:
+                    dpath = d
+        occ = (occ_range - best_gap) / occ_range
+        cost[i] = weights[0] * (weights[1] * heading + weights[2] * dgoal / reach + weights[3] * dpath / reach
+                                + weights[4] * occ)
+    order = np.argsort(cost)
+    chosen = -1
+    for r in range(n):
+        i = order[r]
+        if not valid[i]:
+            break  # the rest are infinite
+        if chosen >= 0 and not check_all:
+            break
+        if trajectory_free(x0, y0, th0, vs[i], ws[i], dt, steps, circles, blocked, dist_lb, tf):
+            if chosen < 0:
+                chosen = i
+        else:
+            valid[i] = False
+            cost[i] = np.inf
+            gap_out[i] = 0.0
+    return chosen
+
+
+@dataclass(frozen=True)
+class DWAResult:
+    """One DWA decision. ``v``, ``w`` are the command (m/s, rad/s); the arrays describe every sample."""
+
+    v: float
+    w: float
+    #: "ok" (a trajectory was chosen) or "no_trajectory" (all collide: braking command).
+    status: str
+    #: (N,) sampled linear / angular velocities, their cost G (inf = discarded) and validity.
+    samples_v: np.ndarray
+    samples_w: np.ndarray
+    cost: np.ndarray
+    valid: np.ndarray
+    #: smallest gap (m) between robot and obstacles along the chosen trajectory (0 without one).
+    gap_m: float
+    #: the window ``(v_lo, v_hi, w_lo, w_hi)``.
+    window: tuple[float, float, float, float]
+    #: every sample had the exact collision test (else ``valid`` is exact only up to the chosen one).
+    checked_all: bool = False
+
+    @property
+    def n_valid(self) -> int:
+        return int(np.count_nonzero(self.valid))
+
+
+class DWAPlanner:
+    """The DWA of Eq. (8) for a :class:`FourWheelDiffDrive`; plain arrays in, a :class:`DWAResult` out."""
+
+    def __init__(self, robot: FourWheelDiffDrive | None = None, params: DWAParams | None = None):
+        self.robot = robot or FourWheelDiffDrive()
+        self.params = params or DWAParams()
+        if self.params.sim_time + 1e-12 < self.robot.max_vel_x / self.robot.acc_lim_x:
+            raise ValueError(f"sim_time ({self.params.sim_time} s) must be at least the braking time max_vel_x / "
+                             f"acc_lim_x = {self.robot.max_vel_x / self.robot.acc_lim_x:g} s, or a kept trajectory "
+                             "might not be able to stop before an obstacle")
+        self.circles = np.ascontiguousarray(self.robot.collision_circles())
+        p = self.params
+        self.weights = np.array([p.tau, p.heading_weight, p.goal_weight, p.path_weight, p.occdist_weight])
+        self.reach = self.robot.max_vel_x * p.sim_time
+
+    def window(self, v0: float, w0: float) -> tuple[float, float, float, float]:
+        """The dynamic window ``(v_lo, v_hi, w_lo, w_hi)`` reachable from ``(v0, w0)`` in one period."""
+        r, T = self.robot, self.params.control_period
+        v0 = float(v0) if math.isfinite(v0) else 0.0
+        w0 = float(w0) if math.isfinite(w0) else 0.0
+        # below min_vel_x (backing off in a recovery) the window may keep the current reverse speed, so it
+        # always contains what the base can really do next
+        v_lo = max(min(r.min_vel_x, v0), v0 - r.acc_lim_x * T)
+        v_hi = min(max(r.max_vel_x, v0), v0 + r.acc_lim_x * T)
+        w_lo = max(-r.max_vel_theta, w0 - r.acc_lim_theta * T)
+        w_hi = min(r.max_vel_theta, w0 + r.acc_lim_theta * T)
+        if w_lo > w_hi:
+            w_lo = w_hi = max(-r.max_vel_theta, min(r.max_vel_theta, w0))
+        return v_lo, v_hi, w_lo, w_hi
+
+    def samples(self, v0: float, w0: float) -> tuple[np.ndarray, np.ndarray, tuple]:
+        """The (v, w) samples of the window that the wheels can drive (flat arrays) and the window."""
+        p = self.params
+        win = self.window(v0, w0)
+        v_lo, v_hi, w_lo, w_hi = win
+        vs = np.linspace(v_lo, v_hi, p.vx_samples)
+        ws = np.linspace(w_lo, w_hi, p.vth_samples)
+        if w_lo <= 0.0 <= w_hi:  # driving straight must be a choice
+            ws[np.argmin(np.abs(ws))] = 0.0
+        V, W = np.meshgrid(vs, ws, indexing="ij")
+        V, W = V.ravel(), W.ravel()
+        ok = self.robot.feasible(V, W)
+        if not ok.any():  # wheel limits cut the whole window: keep the samples scaled onto the limit
+            pairs = np.array([self.robot.clamp(a, b) for a, b in zip(V, W, strict=True)])
+            V, W = pairs[:, 0], pairs[:, 1]
+            ok = np.ones(V.shape, dtype=bool)
+        return np.ascontiguousarray(V[ok]), np.ascontiguousarray(W[ok]), win
+
+    def brake(self, v0: float, w0: float) -> tuple[float, float]:
+        """The command that slows (v0, w0) towards a stop as fast as the limits allow, on the same arc (both
+        scaled by one factor): the arc the robot is on was checked free, a different one was not."""
+        r, T = self.robot, self.params.control_period
+        v0 = float(v0) if math.isfinite(v0) else 0.0
+        w0 = float(w0) if math.isfinite(w0) else 0.0
+        f = 0.0
+        if abs(v0) > 0:
+            f = max(f, 1.0 - r.acc_lim_x * T / abs(v0))
+        if abs(w0) > 0:
+            f = max(f, 1.0 - r.acc_lim_theta * T / abs(w0))
+        return v0 * f, w0 * f
+
+    def compute(self, local_map: LocalMap, pose, velocity, local_goal, path_xy,
+                check_all: bool = False) -> DWAResult:
+        """Choose the next command for the robot at ``pose`` = (x, y, yaw) moving at ``velocity`` = (v, w),
+        heading for ``local_goal`` (x, y) and following ``path_xy`` (M, 2) (all world metres). With
+        ``check_all`` every sample gets the exact collision test (for plots and tests; the choice is the
+        same)."""
+        x0, y0, th0 = (float(c) for c in pose)
+        v0, w0 = (float(c) for c in velocity)
+        if not all(math.isfinite(c) for c in (x0, y0, th0)):
+            raise ValueError(f"the robot pose must be finite, got {tuple(pose)}")
+        V, W, win = self.samples(v0, w0)
+        blocked, dist = local_map.arrays()
+        path = np.ascontiguousarray(np.asarray(path_xy, dtype=np.float64).reshape(-1, 2))
+        gx, gy = (float(c) for c in local_goal)
+        n = len(V)
+        cost = np.empty(n)
+        gap = np.empty(n)
+        valid = np.empty(n, dtype=np.bool_)
+        p = self.params
+        i = evaluate(x0, y0, th0, V, W, p.sim_time / p.sim_steps, p.sim_steps, self.circles, blocked, dist,
+                     local_map.tf, gx, gy, path, self.weights, self.reach, p.occ_range, check_all, cost, gap, valid)
+        if i < 0:
+            v, w = self.brake(v0, w0)
+            return DWAResult(v, w, "no_trajectory", V, W, cost, valid, 0.0, win, check_all)
+        return DWAResult(float(V[i]), float(W[i]), "ok", V, W, cost, valid, float(gap[i]), win, check_all)
+
+    def rollout(self, pose, v: float, w: float) -> np.ndarray:
+        """(sim_steps + 1, 3) poses of the constant-twist trajectory from ``pose`` (for drawing)."""
+        p = self.params
+        dt = p.sim_time / p.sim_steps
+        out = [tuple(float(c) for c in pose)]
+        for _ in range(p.sim_steps):
+            out.append(self.robot.integrate(out[-1], v, w, dt))
+        return np.array(out)

@@ -1,0 +1,466 @@
+"""Navigation: the global planner, the Bezier smoothing and the DWA working together, with replanning and
+recovery. The simulator (:mod:`ibjps.sim`) and the ROS node (:mod:`ibjps.ros`) both drive a robot through
+this one class, so they behave the same.
+
+Per control step (:meth:`Navigator.step`):
+
+1. sensed obstacles enter the :class:`~ibjps.local.costmap.LocalMap`;
+2. if a sensed obstacle now lies on the global path ahead (closer to it than the robot's radius), the path
+   is re-planned with the global planner (I-BJPS by default) from the robot's cell on the map with the
+   sensed obstacles -- the paper's "real-time re-planning";
+3. the robot's progress along the dense global path is tracked (it only moves forward, so the local goal
+   never falls back to a waypoint behind the robot) and the local goal is taken ``lookahead`` metres ahead;
+4. the DWA chooses (v, w);
+5. a watchdog turns "no progress for ``oscillation_timeout``" or "no valid trajectory for
+   ``controller_patience``" into recovery behaviours (clear far sensed obstacles and replan, rotate in
+   place, back off, clear all and replan); after ``max_recoveries`` of them in a row without progress the
+   goal fails.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ibjps.grid.gridmap import GridMap
+from ibjps.local.costmap import LocalMap
+from ibjps.local.dwa import DWAPlanner, DWAResult
+from ibjps.local.params import DWAParams
+from ibjps.local.robot import FourWheelDiffDrive, wrap_angle
+
+DRIVING = "driving"
+GOAL_REACHED = "goal_reached"
+RECOVERING = "recovering"
+FAILED = "failed"
+IDLE = "idle"
+
+_RECOVERIES = ("clear_and_replan", "rotate", "back_off", "clear_all_and_replan")
+
+
+@dataclass(frozen=True)
+class NavCommand:
+    """What :meth:`Navigator.step` decided: a twist and the navigation state."""
+
+    v: float
+    w: float
+    #: "driving", "goal_reached", "recovering", "failed" or "idle" (no goal).
+    state: str
+    #: the global path was re-planned in this step.
+    replanned: bool = False
+    #: why the goal failed, or which recovery is running.
+    reason: str = ""
+    #: the local goal the DWA aimed at (world metres), if it ran.
+    local_goal: tuple[float, float] | None = None
+    #: the DWA's decision, if it ran.
+    dwa: DWAResult | None = field(default=None, repr=False)
+
+
+@dataclass(frozen=True)
+class GlobalPath:
+    """A smoothed global path: ``points`` (N, 2) world metres, dense (spacing <= half a cell)."""
+
+    points: np.ndarray
+    #: (N,) arc length from the first point, metres.
+    s: np.ndarray
+    #: the planner's waypoints (cells) before smoothing.
+    waypoints: np.ndarray
+    #: time (s, the navigator's clock) the path was planned at.
+    t: float
+
+
+def densify(points, spacing: float) -> np.ndarray:
+    """The polyline ``points`` with extra points so that no two consecutive ones are farther apart than
+    ``spacing`` (a sparse JPS path has waypoints tens of metres apart; a local goal needs finer steps)."""
+    pts = np.asarray(points, dtype=float).reshape(-1, 2)
+    if len(pts) < 2:
+        return pts.copy()
+    out = [pts[:1]]
+    for a, b in zip(pts[:-1], pts[1:], strict=True):
+        n = max(1, int(math.ceil(math.hypot(*(b - a)) / spacing)))
+        t = np.arange(1, n + 1)[:, None] / n
+        out.append(a + (b - a) * t)
+    return np.concatenate(out)
+
+
+class Navigator:
+    """Drive a :class:`FourWheelDiffDrive` to a goal on a known map with unknown obstacles.
+
+    ``grid`` is the static map the global planner knows. Call :meth:`set_goal`, then :meth:`step` at the
+    controller frequency with the robot's pose, velocity and what its sensor saw.
+    """
+
+    def __init__(self, grid: GridMap, robot: FourWheelDiffDrive | None = None, params: DWAParams | None = None,
+                 algorithm: str | None = None):
+        self.robot = robot or FourWheelDiffDrive()
+        self.params = params or DWAParams()
+        if algorithm is not None:
+            from dataclasses import replace
+            self.params = replace(self.params, global_planner=algorithm)
+        self.dwa = DWAPlanner(self.robot, self.params)
+        self.local_map = LocalMap(grid)
+        self.path: GlobalPath | None = None
+        #: every global path planned for the current goal (the first one and the replans), in order.
+        self.history: list[GlobalPath] = []
+        self.goal: tuple[float, float] | None = None
+        self.goal_yaw: float | None = None
+        self.state = IDLE
+        self.reason = ""
+        self.t = 0.0
+        self._reset_goal_state()
+
+    # ------------------------------------------------------------------ goal and map
+    @property
+    def grid(self) -> GridMap:
+        return self.local_map.grid
+
+    @property
+    def global_path_xy(self) -> np.ndarray:
+        """The current smoothed global path, (N, 2) world metres (empty without one)."""
+        return np.empty((0, 2)) if self.path is None else self.path.points
+
+    @property
+    def status(self) -> str:
+        """``state`` and, when there is one, the reason (e.g. ``"failed: goal unreachable"``)."""
+        return f"{self.state}: {self.reason}" if self.reason else self.state
+
+    def _reset_goal_state(self):
+        self._i = 0
+        self._anchor = None  # pose where the oscillation timer last restarted
+        self._t_progress = self.t
+        self._remaining_at_plan = math.inf
+        self._accepted = set()  # sensed cells the current path was planned with (they do not trigger)
+        self._path_blocked = False
+        self._t_no_traj = None
+        self._t_last_replan = -math.inf
+        self._t_replan_failing = None
+        self._seen_version = -1
+        self._recovery = None  # (name, data) while recovering
+        self._recoveries = 0
+        self._xy_latched = False
+
+    def set_goal(self, goal_xy, pose, goal_yaw: float | None = None, t: float | None = None) -> bool:
+        """Plan to ``goal_xy`` (world metres) from ``pose`` = (x, y, yaw); False (``state = "failed"``, see
+        ``reason``) when the goal is off the map, blocked or unreachable. ``goal_yaw`` (rad), if given, is
+        reached by turning in place at the goal."""
+        if t is not None:
+            self.t = float(t)
+        self.history = []
+        self.path = None
+        self._reset_goal_state()
+        gx, gy = (float(c) for c in goal_xy)
+        if not (math.isfinite(gx) and math.isfinite(gy)):
+            return self._fail(f"the goal ({gx}, {gy}) is not a finite point")
+        if goal_yaw is not None and not math.isfinite(goal_yaw):
+            goal_yaw = None
+        self.goal, self.goal_yaw = (gx, gy), goal_yaw
+        cell = self.grid.world_to_cell(gx, gy)
+        if not self.grid.in_bounds(*cell):
+            return self._fail(f"the goal ({gx:g}, {gy:g}) m is off the map")
+        if self.grid.blocked[cell[1], cell[0]]:
+            return self._fail(f"the goal ({gx:g}, {gy:g}) m is inside an obstacle (cell {cell})")
+        self.state = DRIVING
+        self.reason = ""
+        if not self._replan(pose):
+            return self._fail(f"the goal is unreachable from the start ({self.reason})")
+        return True
+
+    def cancel(self) -> None:
+        """Drop the goal (the next steps brake to a stop)."""
+        self.goal = None
+        self.path = None
+        self.state = IDLE
+        self.reason = ""
+
+    def update_map(self, grid: GridMap, pose=None) -> bool:
+        """Replace the static map (sensed obstacles are kept when the shape is unchanged) and, with an
+        active goal and ``pose``, re-plan. Returns whether a path exists afterwards."""
+        old = self.local_map
+        self.local_map = LocalMap(grid)
+        if old.sensed.shape == self.local_map.sensed.shape:
+            self.local_map.sensed[:] = old.sensed
+            self.local_map.sensed[self.local_map.static_blocked] = 0
+        if self.goal is None or pose is None or self.state in (IDLE, GOAL_REACHED, FAILED):
+            return self.path is not None
+        return self._replan(pose)
+
+    def _fail(self, reason: str) -> bool:
+        self.state = FAILED
+        self.reason = reason
+        return False
+
+    # ------------------------------------------------------------------ global planning
+    def _free_cell_near(self, x: float, y: float, blocked: np.ndarray, radius_cells: int = 2):
+        cx, cy = self.grid.world_to_cell(x, y)
+        best = None
+        for dy in range(-radius_cells, radius_cells + 1):
+            for dx in range(-radius_cells, radius_cells + 1):
+                qx, qy = cx + dx, cy + dy
+                if 0 <= qx < self.grid.width and 0 <= qy < self.grid.height and not blocked[qy, qx]:
+                    wx, wy = self.grid.cell_to_world(qx, qy)
+                    d = math.hypot(wx - x, wy - y)
+                    if best is None or d < best[0]:
+                        best = (d, (qx, qy))
+        return None if best is None else best[1]
+
+    def _replan(self, pose) -> bool:
+        """Plan from the robot's cell to the goal on the static map plus the sensed obstacles."""
+        from ibjps.path.smooth import smooth
+        from ibjps.planner import Planner
+
+        self._t_last_replan = self.t
+        grid = self.local_map.as_gridmap()
+        blocked = grid.blocked
+        start = self._free_cell_near(pose[0], pose[1], blocked)
+        goal = self.grid.world_to_cell(*self.goal)
+        if start is None:
+            self.reason = "the robot is surrounded by obstacles"
+            return False
+        if blocked[goal[1], goal[0]]:
+            self.reason = "a sensed obstacle covers the goal"
+            return False
+        res = Planner(grid).plan(start, goal, self.params.global_planner)
+        if not res.found:
+            self.reason = f"no path on the map with {int(self.local_map.sensed.sum())} sensed obstacle cells"
+            return False
+        try:
+            pts = smooth(res, grid).points
+        except ValueError:  # a degenerate path: follow the cells themselves
+            pts = np.stack(grid.cell_to_world(res.waypoints[:, 0], res.waypoints[:, 1]), axis=1)
+        # begin at the robot and end exactly at the goal, so the path covers the whole way
+        pts = np.concatenate([[[float(pose[0]), float(pose[1])]], pts, [list(self.goal)]])
+        pts = densify(pts, self.grid.resolution / 2)
+        s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
+        self.path = GlobalPath(pts, s, np.asarray(res.waypoints), self.t)
+        self.history.append(self.path)
+        self._i = 0
+        self._remaining_at_plan = float(s[-1])
+        # a pruned path may graze the corner of a sensed cell it was planned around: those cells are known
+        # to the plan and must not trigger another replan of the same path
+        self._accepted = self._sensed_near_path()
+        self._t_replan_failing = None
+        self._seen_version = self.local_map.version
+        self.reason = ""
+        return True
+
+    def _sensed_near_path(self, start_index: int = 0) -> set:
+        """Sensed cells (x, y) closer than the robot's outer radius to the global path from ``start_index``
+        on (within ``replan_check_distance`` when that is set)."""
+        if self.path is None:
+            return set()
+        sensed = np.argwhere(self.local_map.sensed != 0)  # (row, col)
+        if len(sensed) == 0:
+            return set()
+        s, i = self.path.s, start_index
+        end = len(s) if self.params.replan_check_distance <= 0 else int(
+            np.searchsorted(s, s[i] + self.params.replan_check_distance)) + 1
+        ahead = self.local_map.to_grid(self.path.points[i:end])  # grid units
+        r = self.robot.outer_radius_m / self.grid.resolution
+        lo, hi = ahead.min(axis=0) - r - 1, ahead.max(axis=0) + r + 1
+        sensed = sensed[(sensed[:, 1] >= lo[0]) & (sensed[:, 1] <= hi[0]) & (sensed[:, 0] >= lo[1])
+                        & (sensed[:, 0] <= hi[1])]
+        near = np.zeros(len(sensed), dtype=bool)
+        # exact distance from each path point to each sensed square, in chunks to bound memory
+        for k in range(0, len(ahead), 256):
+            a = ahead[k:k + 256]
+            dx = np.maximum(np.abs(a[:, None, 0] - sensed[None, :, 1]) - 0.5, 0.0)
+            dy = np.maximum(np.abs(a[:, None, 1] - sensed[None, :, 0]) - 0.5, 0.0)
+            near |= np.any(np.hypot(dx, dy) < r, axis=0)
+        return {(int(c[1]), int(c[0])) for c in sensed[near]}
+
+    def path_blocked(self) -> bool:
+        """A newly sensed obstacle (one the path was not planned around) is closer than the robot's radius
+        to the global path ahead of the robot."""
+        return bool(self._sensed_near_path(self._i) - self._accepted)
+
+    # ------------------------------------------------------------------ control step
+    def _track(self, x: float, y: float) -> None:
+        """Move the progress index forward to the nearest path point in a window ahead (never back)."""
+        pts, s = self.path.points, self.path.s
+        i = self._i
+        window_end = int(np.searchsorted(s, s[i] + 2.0 * self.dwa.reach + 1.0)) + 1
+        seg = pts[i:window_end]
+        j = i + int(np.argmin(np.hypot(seg[:, 0] - x, seg[:, 1] - y)))
+        self._i = max(i, j)
+
+    def _local_goal(self, x: float, y: float) -> tuple[int, tuple[float, float]]:
+        """The farthest path point within ``lookahead`` along the path that the robot sees: the straight
+        line to it keeps the robot's radius from every obstacle. (A point behind a wall would pull the
+        Heading and Goal terms into the wall while the path goes round it.)"""
+        from ibjps.local.costmap import segment_clearance
+
+        pts, s = self.path.points, self.path.s
+        look = self.params.lookahead or self.dwa.reach
+        j_max = min(len(s) - 1, int(np.searchsorted(s, s[self._i] + look)))
+        blocked, _ = self.local_map.arrays()
+        res = self.grid.resolution
+        need = self.robot.outer_radius_m / res
+        a = self.local_map.to_grid([[x, y]])[0]
+        g = self.local_map.to_grid(pts[self._i:j_max + 1])
+        for k in range(len(g) - 1, 0, -1):
+            if segment_clearance(blocked, a[0], a[1], g[k, 0], g[k, 1], need + 1e-6) >= need:
+                j = self._i + k
+                return j, (float(pts[j, 0]), float(pts[j, 1]))
+        j = min(self._i + 1, len(s) - 1)
+        return j, (float(pts[j, 0]), float(pts[j, 1]))
+
+    def step(self, pose, velocity=(0.0, 0.0), obstacle_xy=None, scan=None, t: float | None = None) -> NavCommand:
+        """One control step. ``pose`` = (x, y, yaw), ``velocity`` = (v, w) measured; ``obstacle_xy`` (N, 2)
+        obstacle points (world metres) to mark; ``scan`` = (origin_xy, end_xy, hit) of a laser scan (see
+        :meth:`LocalMap.update_scan`); ``t`` the time in seconds (default: one control period later)."""
+        self.t = self.t + self.params.control_period if t is None else float(t)
+        pose = tuple(float(c) for c in pose)
+        velocity = tuple(float(c) if math.isfinite(c) else 0.0 for c in velocity)
+        if not all(math.isfinite(c) for c in pose):
+            v, w = self.dwa.brake(*velocity)
+            return NavCommand(v, w, self.state, reason="the pose is not finite: braking")
+        if scan is not None:
+            self.local_map.update_scan(*scan)
+        if obstacle_xy is not None and len(obstacle_xy):
+            self.local_map.mark_points(obstacle_xy)
+        if self.state in (IDLE, FAILED, GOAL_REACHED) or self.goal is None or self.path is None:
+            v, w = self.dwa.brake(*velocity)
+            return NavCommand(v, w, self.state if self.goal is not None else IDLE, reason=self.reason)
+
+        x, y, yaw = pose
+        p = self.params
+        # ------------------------------------------------ goal reached? (xy latched, then the yaw)
+        if self._xy_latched or math.hypot(x - self.goal[0], y - self.goal[1]) <= p.xy_goal_tolerance:
+            self._xy_latched = True
+            if self.goal_yaw is None or abs(wrap_angle(self.goal_yaw - yaw)) <= p.yaw_goal_tolerance:
+                self.state, self.reason = GOAL_REACHED, ""
+                v, w = self.dwa.brake(*velocity)
+                return NavCommand(v, w, GOAL_REACHED)
+            return self._rotate_towards(self.goal_yaw, yaw, velocity, "turning to the goal's heading")
+
+        # ------------------------------------------------ replanning when the path is blocked
+        replanned = False
+        if self.local_map.version != self._seen_version:
+            self._seen_version = self.local_map.version
+            self._path_blocked = self.path_blocked()
+        if self._path_blocked and self.t - self._t_last_replan >= p.replan_min_interval:
+            if self._replan(pose):
+                replanned = True
+                self._path_blocked = False
+            elif self._t_replan_failing is None:
+                self._t_replan_failing = self.t
+            elif self.t - self._t_replan_failing > p.planner_patience and self._recovery is None:
+                self._start_recovery("the global planner found no way around the sensed obstacles")
+        elif not self._path_blocked:
+            self._t_replan_failing = None
+
+        # ------------------------------------------------ recovery behaviours
+        if self._recovery is not None:
+            cmd = self._recover(pose, velocity)
+            if cmd is not None:
+                return cmd
+
+        # ------------------------------------------------ follow the path with the DWA
+        self._track(x, y)
+        j, local_goal = self._local_goal(x, y)
+        # facing away from the local goal while (nearly) stopped: turn on the spot first -- a DWA window
+        # from rest is too small for a sharp turn, and a curve out of it may not fit between the obstacles
+        err = wrap_angle(math.atan2(local_goal[1] - y, local_goal[0] - x) - yaw)
+        if (abs(err) > p.rotate_to_path_angle and abs(velocity[0]) < 0.1 and self._can_rotate(pose)
+                and math.hypot(local_goal[0] - x, local_goal[1] - y) > 1e-3):
+            cmd = self._rotate_towards(yaw + err, yaw, velocity, "turning towards the path")
+            return NavCommand(cmd.v, cmd.w, DRIVING, replanned, cmd.reason, local_goal)
+        seg = self.path.points[self._i:j + 1]
+        res = self.dwa.compute(self.local_map, pose, velocity, local_goal, seg)
+        # oscillation watchdog (move_base's rule): the timer restarts whenever the robot has moved
+        # oscillation_distance from where it last restarted
+        if self._anchor is None or math.hypot(x - self._anchor[0], y - self._anchor[1]) >= p.oscillation_distance:
+            self._anchor = (x, y)
+            self._t_progress = self.t
+        # real progress along the path (a metre) ends a series of recoveries
+        remaining = (self.path.s[-1] - self.path.s[self._i]) + math.hypot(
+            x - self.path.points[self._i, 0], y - self.path.points[self._i, 1])
+        if remaining < self._remaining_at_plan - 1.0:
+            self._recoveries = 0
+            self._remaining_at_plan = remaining
+        if res.status == "no_trajectory":
+            self._t_no_traj = self.t if self._t_no_traj is None else self._t_no_traj
+        else:
+            self._t_no_traj = None
+        if self._t_no_traj is not None and self.t - self._t_no_traj > p.controller_patience:
+            self._start_recovery("no valid trajectory")
+        elif self.t - self._t_progress > p.oscillation_timeout:
+            self._start_recovery("no progress (oscillating or blocked)")
+        if self.state == FAILED:
+            v, w = self.dwa.brake(*velocity)
+            return NavCommand(v, w, FAILED, replanned, self.reason)
+        return NavCommand(res.v, res.w, DRIVING, replanned, "", local_goal, res)
+
+    # ------------------------------------------------------------------ recovery
+    def _start_recovery(self, why: str) -> None:
+        if self._recoveries >= self.params.max_recoveries:
+            self._fail(f"stuck after {self._recoveries} recoveries ({why})")
+            return
+        name = _RECOVERIES[self._recoveries % len(_RECOVERIES)]
+        self._recoveries += 1
+        self._recovery = [name, 0.0, why]  # name, progress (rad turned / m backed), reason
+        self._t_no_traj = None
+
+    def _end_recovery(self, pose) -> None:
+        self._recovery = None
+        self._t_progress = self.t  # give the robot a fresh oscillation window
+        self._anchor = (pose[0], pose[1])
+        self.state = DRIVING
+
+    def _rotate_towards(self, target_yaw: float, yaw: float, velocity, reason: str) -> NavCommand:
+        r, T = self.robot, self.params.control_period
+        err = wrap_angle(target_yaw - yaw)
+        v = max(0.0, velocity[0] - r.acc_lim_x * T) if velocity[0] >= 0 else min(0.0, velocity[0] + r.acc_lim_x * T)
+        # the fastest turn that can still stop at the target heading
+        w_goal = math.copysign(min(r.max_vel_theta, math.sqrt(2 * r.acc_lim_theta * abs(err))), err)
+        w = min(max(w_goal, velocity[1] - r.acc_lim_theta * T), velocity[1] + r.acc_lim_theta * T)
+        return NavCommand(v, w, DRIVING, reason=reason)
+
+    def _recover(self, pose, velocity) -> NavCommand | None:
+        """The command of the running recovery, or None when it has just finished."""
+        name, done, why = self._recovery
+        r, T = self.robot, self.params.control_period
+        self.state = RECOVERING
+        if name in ("clear_and_replan", "clear_all_and_replan"):
+            if name == "clear_all_and_replan":
+                self.local_map.forget_sensed()
+            else:
+                self.local_map.forget_sensed(pose[:2], self.params.conservative_reset_dist)
+            self._replan(pose)
+            self._end_recovery(pose)
+            return None
+        if name == "rotate":
+            if done >= 2 * math.pi or not self._can_rotate(pose):
+                self._end_recovery(pose)
+                return None
+            w = min(r.max_vel_theta / 2, velocity[1] + r.acc_lim_theta * T)
+            self._recovery[1] = done + abs(w) * T
+            v, _ = self.dwa.brake(velocity[0], 0.0)
+            return NavCommand(v, w, RECOVERING, reason=f"recovery: rotate in place ({why})")
+        if name == "back_off":
+            v = max(r.escape_vel, velocity[0] - r.acc_lim_x * T)
+            if done >= self.params.back_off_distance or not self._rear_clear(pose, v):
+                self._end_recovery(pose)
+                return None
+            self._recovery[1] = done + abs(v) * T
+            return NavCommand(v, 0.0, RECOVERING, reason=f"recovery: back off ({why})")
+        raise AssertionError(name)
+
+    def _can_rotate(self, pose) -> bool:
+        """A circular robot can always turn on the spot; a rectangle needs its swept circle free."""
+        if self.robot.footprint_m is None:
+            return True
+        return bool(self.local_map.clearance([pose[:2]])[0] >= self.robot.outer_radius_m)
+
+    def _rear_clear(self, pose, v: float) -> bool:
+        """The back-off motion (straight back at ``v`` for the rest of the distance plus the braking
+        distance) is free: the same exact test as a DWA trajectory."""
+        from ibjps.local.dwa import trajectory_free
+
+        blocked, dist = self.local_map.arrays()
+        dist_m = self.params.back_off_distance + self.robot.stopping_distance(abs(v))
+        steps = max(2, int(math.ceil(dist_m / (0.25 * self.grid.resolution))))
+        dt = dist_m / abs(v) / steps
+        return bool(trajectory_free(pose[0], pose[1], pose[2], v, 0.0, dt, steps, self.dwa.circles, blocked, dist,
+                                    self.local_map.tf))

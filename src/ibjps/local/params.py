@@ -1,0 +1,211 @@
+"""The local planner's parameters: one dataclass, ROS-like names, units in the docstrings.
+
+:class:`DWAParams` holds the Dynamic Window Approach and the navigation behaviour around it (goal tolerance,
+replanning, recovery); :class:`~ibjps.local.robot.FourWheelDiffDrive` holds the robot. Both are read from
+one YAML file (:func:`load_config`) whose keys are the field names; the file with every default and its
+documentation is ``ibjps/local/default_params.yaml`` (written by :func:`default_params_yaml`, checked by a
+test to match this module).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from ibjps.local.robot import FourWheelDiffDrive
+
+
+@dataclass(frozen=True)
+class DWAParams:
+    """Dynamic Window Approach (Eq. 8) and navigation parameters. Field docs give units and meaning."""
+
+    #: how often a velocity command is computed, Hz (move_base ``controller_frequency``); the dynamic
+    #: window is what the acceleration limits reach in one period.
+    controller_frequency: float = 20.0
+    #: prediction horizon of every trajectory, seconds (ROS ``sim_time``).
+    sim_time: float = 2.0
+    #: integration steps over the horizon (trajectory points checked and scored).
+    sim_steps: int = 30
+    #: linear velocity samples in the window (ROS ``vx_samples``).
+    vx_samples: int = 25
+    #: angular velocity samples in the window (ROS ``vth_samples``); vx_samples x vth_samples >= 1000.
+    vth_samples: int = 41
+    #: alpha of Eq. (8): weight of Heading, the angle between the trajectory's final yaw and the direction to
+    #: the local goal, normalised by pi.
+    heading_weight: float = 0.3
+    #: beta of Eq. (8): weight of Goal, the distance from the trajectory end to the local goal, normalised by
+    #: the reach ``max_vel_x * sim_time``.
+    goal_weight: float = 1.0
+    #: gamma of Eq. (8): weight of Path, the distance from the trajectory end to the global path, normalised
+    #: by the reach ``max_vel_x * sim_time``. 0 gives the classic DWA without a path term.
+    path_weight: float = 0.6
+    #: sigma of Eq. (8): weight of Occ, ``(occ_range - c) / (occ_range - r)`` for the trajectory's smallest
+    #: clearance c (0 when c >= occ_range, 1 at contact); trajectories with c below the robot radius are
+    #: discarded, never scored.
+    occdist_weight: float = 0.3
+    #: tau of Eq. (8), the overall scale of G; it does not change which trajectory is chosen.
+    tau: float = 1.0
+    #: clearance beyond which an obstacle no longer costs anything (the Occ term), metres.
+    occ_range: float = 0.5
+    #: distance along the global path from the robot to the local goal, metres; 0 = ``max_vel_x * sim_time``.
+    lookahead: float = 0.0
+    #: when (nearly) stopped and facing more than this away from the path ahead, turn on the spot first, rad.
+    rotate_to_path_angle: float = 1.0
+    #: the goal is reached when the robot's centre is this close, metres (ROS ``xy_goal_tolerance``).
+    xy_goal_tolerance: float = 0.3
+    #: heading tolerance at the goal, rad (ROS ``yaw_goal_tolerance``); only used when a goal yaw is given.
+    yaw_goal_tolerance: float = 0.2
+    #: without progress of ``oscillation_distance`` within this time the robot is stuck and recovers, s.
+    oscillation_timeout: float = 6.0
+    #: progress along the path that resets the oscillation timer, metres (ROS ``oscillation_reset_dist``).
+    oscillation_distance: float = 0.3
+    #: how long "no valid trajectory" is tolerated before recovering, s (move_base ``controller_patience``).
+    controller_patience: float = 2.0
+    #: how long a failing global replan is retried before giving up, s (move_base ``planner_patience``).
+    planner_patience: float = 5.0
+    #: least time between two replans triggered by a blocked path, s (a moving obstacle crossing the path
+    #: would otherwise trigger one per control step).
+    replan_min_interval: float = 1.0
+    #: how far ahead along the global path a newly sensed obstacle triggers a replan, metres; 0 = all of it.
+    replan_check_distance: float = 0.0
+    #: global planner for the first plan and every replan (any of ``ibjps.algorithm_names()``).
+    global_planner: str = "ibjps"
+    #: recoveries (replan, rotate in place, back off, clear sensed obstacles) before a goal is aborted.
+    max_recoveries: int = 4
+    #: distance of the back-off recovery, metres.
+    back_off_distance: float = 0.3
+    #: sensed obstacles farther than this from the robot are forgotten by the clearing recovery, metres
+    #: (move_base ``conservative_reset_dist``).
+    conservative_reset_dist: float = 3.0
+
+    def __post_init__(self):
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if f.name == "global_planner":
+                from ibjps.search.presets import algorithm_names
+                if value not in algorithm_names():
+                    raise ValueError(f"global_planner must be one of {', '.join(algorithm_names())}, got {value!r}")
+                continue
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ValueError(f"DWA parameter {f.name} must be a finite number, got {value!r}")
+            if f.type in ("int", int) and int(value) != value:
+                raise ValueError(f"DWA parameter {f.name} must be an integer, got {value!r}")
+        for name in ("controller_frequency", "sim_time", "occ_range", "xy_goal_tolerance", "yaw_goal_tolerance",
+                     "oscillation_timeout", "oscillation_distance", "controller_patience", "back_off_distance"):
+            if getattr(self, name) <= 0:
+                raise ValueError(f"DWA parameter {name} must be positive, got {getattr(self, name)!r}")
+        for name in ("sim_steps", "vx_samples", "vth_samples"):
+            if getattr(self, name) < 2:
+                raise ValueError(f"DWA parameter {name} must be at least 2, got {getattr(self, name)!r}")
+        for name in ("heading_weight", "goal_weight", "path_weight", "occdist_weight", "tau", "lookahead",
+                     "planner_patience", "replan_min_interval", "replan_check_distance", "max_recoveries",
+                     "rotate_to_path_angle",
+                     "conservative_reset_dist"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"DWA parameter {name} must be >= 0, got {getattr(self, name)!r}")
+
+    @property
+    def control_period(self) -> float:
+        """1 / controller_frequency, seconds."""
+        return 1.0 / self.controller_frequency
+
+
+_ROBOT_KEYS = {f.name for f in dataclasses.fields(FourWheelDiffDrive)}
+_DWA_KEYS = {f.name for f in dataclasses.fields(DWAParams)}
+
+
+def config_from_dict(doc: dict | None, source: str = "parameters") -> tuple[FourWheelDiffDrive, DWAParams]:
+    """``(robot, params)`` from a flat mapping of parameter names (unknown names are an error, so a typo
+    is not silently ignored). A ``robot:`` / ``dwa:`` sub-mapping is accepted too."""
+    doc = dict(doc or {})
+    flat = {}
+    for key, value in doc.items():
+        if key in ("robot", "dwa") and isinstance(value, dict):
+            flat.update(value)
+        else:
+            flat[key] = value
+    unknown = sorted(set(flat) - _ROBOT_KEYS - _DWA_KEYS)
+    if unknown:
+        raise ValueError(f"{source}: unknown parameter(s) {', '.join(unknown)} "
+                         f"(see ibjps/local/default_params.yaml for the names)")
+    robot_kw = {k: v for k, v in flat.items() if k in _ROBOT_KEYS}
+    if robot_kw.get("footprint_m") is not None:
+        robot_kw["footprint_m"] = tuple(robot_kw["footprint_m"])
+    try:
+        return (FourWheelDiffDrive(**robot_kw),
+                DWAParams(**{k: v for k, v in flat.items() if k in _DWA_KEYS}))
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{source}: {exc}") from None
+
+
+def load_config(path=None) -> tuple[FourWheelDiffDrive, DWAParams]:
+    """``(robot, params)`` from a YAML file of parameter names (defaults for the names it leaves out);
+    the defaults alone without ``path``."""
+    if path is None:
+        return FourWheelDiffDrive(), DWAParams()
+    import yaml
+
+    path = Path(path)
+    try:
+        doc = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"{path}:{mark.line + 1}" if mark is not None else str(path)
+        raise ValueError(f"{where}: not valid YAML ({getattr(exc, 'problem', exc)})") from None
+    if doc is not None and not isinstance(doc, dict):
+        raise ValueError(f"{path}: expected a mapping of parameter names to values")
+    return config_from_dict(doc, str(path))
+
+
+def _field_docs(cls) -> dict[str, str]:
+    """The ``#:`` comment above each field of ``cls`` (the one place the parameters are documented)."""
+    import inspect
+
+    docs, pending = {}, []
+    for line in inspect.getsource(cls).splitlines():
+        s = line.strip()
+        if s.startswith("#:"):
+            pending.append(s[2:].strip())
+        elif ":" in s and pending and not s.startswith(("def ", "@", "\"")):
+            docs[s.split(":", 1)[0].strip()] = " ".join(pending)
+            pending = []
+        elif not s.startswith("#"):
+            pending = []
+    return docs
+
+
+def default_params_yaml() -> str:
+    """The YAML text of every parameter with its default and documentation (``default_params.yaml``)."""
+    import textwrap
+
+    def fmt(v):
+        if v is None:
+            return "null"
+        if isinstance(v, tuple):
+            return "[" + ", ".join(fmt(x) for x in v) + "]"
+        if isinstance(v, str):
+            return v
+        return repr(v)
+
+    out = ["# ibjps local planner parameters: every name, its default, unit and meaning.",
+           "# Generated from ibjps/local/robot.py and ibjps/local/params.py (python -m ibjps.local.params).",
+           "# Pass a file with any subset of these keys to `ibjps simulate --params FILE` or `ibjps ros`."]
+    for title, cls in (("robot (FourWheelDiffDrive)", FourWheelDiffDrive), ("DWA and navigation (DWAParams)",
+                                                                             DWAParams)):
+        out += ["", f"# --- {title}"]
+        docs = _field_docs(cls)
+        default = cls()
+        for f in dataclasses.fields(cls):
+            for line in textwrap.wrap(docs.get(f.name, ""), 110):
+                out.append(f"# {line}")
+            out.append(f"{f.name}: {fmt(getattr(default, f.name))}")
+    return "\n".join(out) + "\n"
+
+
+DEFAULT_PARAMS_FILE = Path(__file__).with_name("default_params.yaml")
+
+if __name__ == "__main__":
+    DEFAULT_PARAMS_FILE.write_text(default_params_yaml(), encoding="utf-8")
+    print(f"wrote {DEFAULT_PARAMS_FILE}")
