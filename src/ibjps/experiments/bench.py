@@ -447,6 +447,11 @@ def _row(q: Query, algorithm: str, kind: str, claimed: bool, found: bool, length
                time_s=float(extra["time_s"]), wall_s=float(extra["wall_s"]))
 
 
+def _all_runs(wps) -> bool:
+    d = np.abs(np.diff(np.asarray(wps), axis=0))
+    return bool(np.all((d[:, 0] == 0) | (d[:, 1] == 0) | (d[:, 0] == d[:, 1])))
+
+
 def _plan_ours(st: _MapState, q: Query, algorithm: str, cfg, repeats: int) -> Row:
     best_t = best_w = math.inf
     res = None
@@ -461,8 +466,9 @@ def _plan_ours(st: _MapState, q: Query, algorithm: str, cfg, repeats: int) -> Ro
              "wall_s": best_w}
     if res.found:
         # unpruned waypoints must be joined by 8-direction runs: expanded step by step (a segment that is no
-        # such run stays one jump and fails the check); pruned any-angle segments: the exact cell traversal
-        cells = res.cells() if cfg.prune else densify(res.waypoints)
+        # such run stays one jump and fails the check); a pruned path with any-angle segments: the exact cell
+        # traversal of each segment (slow for many segments: only when some segment is no 8-direction run)
+        cells = res.cells() if cfg.prune and not _all_runs(res.waypoints) else densify(res.waypoints)
         check = check_cells(st.blocked, cells, q.start, q.goal, corner_cutting=cfg.corner_cutting)
         if check.valid and not cfg.prune and abs(check.length - res.length) > 1e-9 * max(1.0, res.length):
             extra["length_mismatch"] = (f"reported length {res.length!r} != the path's step length "
