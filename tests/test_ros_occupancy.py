@@ -184,3 +184,12 @@ def test_quaternions():
         assert yaw_from_quaternion(*quaternion_from_yaw(yaw)) == pytest.approx(yaw)
     assert yaw_from_quaternion(0, 0, 0, 0) == 0.0  # an unset orientation: no rotation
     assert yaw_from_quaternion(0, 0, 2 * math.sin(0.25), 2 * math.cos(0.25)) == pytest.approx(0.5)  # not unit
+
+
+def test_float32_resolution_reads_as_the_intended_decimal():
+    # info.resolution is a float32 on the wire: 0.05 arrives as 0.05000000074505806
+    wire = float(np.float32(0.05))
+    assert wire != 0.05
+    g = grid_from_msg(_msg(2, 2, wire, (1.0, 2.0, 0.0), [0, 0, 0, 0]))
+    assert g.resolution == 0.05
+    assert g.cell_to_world(1, 0) == ibjps.GridMap(np.zeros((2, 2), bool), 0.05, (1.0, 2.0, 0.0)).cell_to_world(1, 0)

@@ -34,6 +34,7 @@ __all__ = [
     "OCCUPIED_VALUE",
     "UNKNOWN_VALUE",
     "OccupancyFields",
+    "float32_decimal",
     "grid_from_msg",
     "grid_from_occupancy",
     "occupancy_from_grid",
@@ -126,9 +127,17 @@ def grid_from_occupancy(width, height, resolution, origin, data, *, occupied_thr
     return GridMap(blocked, resolution=resolution, origin=tuple(origin), name=name, unknown=unknown_mask)
 
 
+def float32_decimal(value: float) -> float:
+    """The shortest decimal that rounds to the same float32 as ``value``, as a float: ``info.resolution`` is a
+    float32 on the wire, so a map saved with 0.05 m/cell arrives as 0.0500000007; reading it back as 0.05
+    keeps world coordinates equal to those of the map_server YAML (and of the map that was published)."""
+    return float(str(np.float32(value)))
+
+
 def grid_from_msg(msg, **options) -> GridMap:
     """A :class:`GridMap` from an OccupancyGrid message (rospy, rosbags, or anything shaped like one).
-    ``options`` as :func:`grid_from_occupancy`; raises ``ValueError`` for a malformed message."""
+    ``options`` as :func:`grid_from_occupancy`; raises ``ValueError`` for a malformed message.
+    ``info.resolution`` (a float32) is read with :func:`float32_decimal`."""
     try:
         info = msg.info
         pose = info.origin
@@ -139,6 +148,8 @@ def grid_from_msg(msg, **options) -> GridMap:
     except AttributeError as exc:
         raise ValueError(f"not an OccupancyGrid message: {exc}") from None
     res = float(resolution)
+    if math.isfinite(res):
+        res = float32_decimal(res)
     if not (math.isfinite(res) and res > 0):
         raise ValueError(f"OccupancyGrid resolution must be a positive number of metres per cell, got {res!r}")
     if not (math.isfinite(ox) and math.isfinite(oy)):
