@@ -11,6 +11,7 @@ from ibjps.cli import plan_cmd as _plan_cmd  # noqa: E402,F401  (registers plan)
 
 # isort: split
 from ibjps.cli import bench_cmd as _bench_cmd  # noqa: E402,F401  (registers bench; after plan in --help)
+from ibjps.cli import ros_cmd as _ros_cmd  # noqa: E402,F401  (registers ros)
 
 # isort: split
 from ibjps.cli._core import COMMANDS, EXIT_OK, EXIT_USER_ERROR, PROG, build_parser, command, main, resolve_map
