@@ -148,6 +148,28 @@ def segment_clearance(blocked, ax, ay, bx, by, cap):
 
 
 @njit(cache=True)
+def prune_with_clearance(blocked, cells, clearance_cells):
+    """The paper's redundant-waypoint pruning (:func:`ibjps.path.prune.prune_padded`) for a robot with a
+    radius: a waypoint is dropped when the segment from the last kept one to the next keeps
+    ``clearance_cells`` from every blocked square (the strict line of sight lets a segment graze a corner).
+    ``cells`` (K, 2) int, a dense 8-connected cell path, whose own steps keep half a cell of clearance."""
+    k = cells.shape[0]
+    if k <= 2:
+        return cells.copy()
+    keep = np.zeros(k, dtype=np.bool_)
+    keep[0] = True
+    keep[k - 1] = True
+    anchor = 0
+    for i in range(1, k - 1):
+        ax, ay = float(cells[anchor, 0]), float(cells[anchor, 1])
+        bx, by = float(cells[i + 1, 0]), float(cells[i + 1, 1])
+        if segment_clearance(blocked, ax, ay, bx, by, clearance_cells + 1e-6) < clearance_cells:
+            keep[i] = True
+            anchor = i
+    return cells[keep].copy()
+
+
+@njit(cache=True)
 def _clearances(blocked, dist_lb, gxs, gys, cap, out):
     for i in range(gxs.shape[0]):
         out[i] = point_clearance(blocked, dist_lb, gxs[i], gys[i], cap)

@@ -51,7 +51,7 @@ path_weight: 0.6
 # sigma of Eq. (8): weight of Occ, ``(occ_range - c) / (occ_range - r)`` for the trajectory's smallest clearance
 # c (0 when c >= occ_range, 1 at contact); trajectories with c below the robot radius are discarded, never
 # scored.
-occdist_weight: 0.3
+occdist_weight: 0.1
 # tau of Eq. (8), the overall scale of G; it does not change which trajectory is chosen.
 tau: 1.0
 # clearance beyond which an obstacle no longer costs anything (the Occ term), metres.

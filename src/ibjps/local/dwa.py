@@ -21,7 +21,12 @@ One control step, top to bottom:
    meaningless differences):
 
    - Heading: ``|angle from the final yaw to the local goal| / pi``;
-   - Goal: distance from the trajectory end to the local goal / reach, reach = ``max_vel_x * sim_time``;
+   - Goal: distance from the trajectory end to the local goal / reach, reach = ``max_vel_x * sim_time``,
+     measured *along the path*: from the end to the nearest point of the path, then along the path to the
+     local goal (the last point of ``path_xy``). The straight-line distance would make the robot slow down
+     and stop at every intermediate local goal (a constant-velocity trajectory that ends on it is the
+     best), creeping towards a goal that only moves on once it is reached; along the path, driving on
+     keeps paying until the real goal;
    - Path: distance from the trajectory end to the global path (polyline) / reach;
    - Occ: ``(occ_range - min(c, occ_range)) / occ_range``, c the smallest gap between the robot and an
      obstacle over the trajectory.
@@ -109,7 +114,7 @@ def trajectory_free(x0, y0, th0, v, w, dt, steps, circles, blocked, dist_lb, tf)
 
 
 @njit(cache=True)
-def evaluate(x0, y0, th0, vs, ws, dt, steps, circles, blocked, dist_lb, tf, goal_x, goal_y, path_xy,
+def evaluate(x0, y0, th0, vs, ws, dt, steps, circles, blocked, dist_lb, tf, goal_x, goal_y, path_xy, path_s,
              weights, reach, occ_range, check_all, cost, gap_out, valid):
     """Score every sample (vs[i], ws[i]) with Eq. (8) and return the index of the cheapest collision-free
     one (-1 if none).
@@ -159,16 +164,25 @@ def evaluate(x0, y0, th0, vs, ws, dt, steps, circles, blocked, dist_lb, tf, goal
         if dgoal > 1e-6:
             a = math.atan2(dgy, dgx) - th
             heading = abs(math.atan2(math.sin(a), math.cos(a))) / math.pi
-        dpath = 0.0
+        # Path: distance to the nearest point of the path polyline; Goal: the path's length from that
+        # point on to the local goal (the last point), plus the distance to it -- see the module doc
+        dpath = dgoal
+        remaining = dgoal
         m = path_xy.shape[0]
+        for j in range(m - 1):
+            ax, ay = path_xy[j, 0], path_xy[j, 1]
+            ex, ey = path_xy[j + 1, 0] - ax, path_xy[j + 1, 1] - ay
+            L2 = ex * ex + ey * ey
+            u = 0.0
+            if L2 > 0.0:
+                u = min(1.0, max(0.0, ((x - ax) * ex + (y - ay) * ey) / L2))
+            d = math.hypot(x - ax - u * ex, y - ay - u * ey)
+            if d < dpath:
+                dpath = d
+                remaining = d + path_s[m - 1] - (path_s[j] + u * (path_s[j + 1] - path_s[j]))
         if m == 1:
             dpath = math.hypot(x - path_xy[0, 0], y - path_xy[0, 1])
-        elif m > 1:
-            dpath = 1e300
-            for j in range(m - 1):
-                d = _seg_dist(x, y, path_xy[j, 0], path_xy[j, 1], path_xy[j + 1, 0], path_xy[j + 1, 1])
-                if d < dpath:
-                    dpath = d
+        dgoal = remaining
         occ = (occ_range - best_gap) / occ_range
         cost[i] = weights[0] * (weights[1] * heading + weights[2] * dgoal / reach + weights[3] * dpath / reach
                                 + weights[4] * occ)
@@ -289,6 +303,9 @@ class DWAPlanner:
         V, W, win = self.samples(v0, w0)
         blocked, dist = local_map.arrays()
         path = np.ascontiguousarray(np.asarray(path_xy, dtype=np.float64).reshape(-1, 2))
+        if len(path) == 0:
+            path = np.array([[float(c) for c in local_goal]])
+        path_s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
         gx, gy = (float(c) for c in local_goal)
         n = len(V)
         cost = np.empty(n)
@@ -296,7 +313,8 @@ class DWAPlanner:
         valid = np.empty(n, dtype=np.bool_)
         p = self.params
         i = evaluate(x0, y0, th0, V, W, p.sim_time / p.sim_steps, p.sim_steps, self.circles, blocked, dist,
-                     local_map.tf, gx, gy, path, self.weights, self.reach, p.occ_range, check_all, cost, gap, valid)
+                     local_map.tf, gx, gy, path, path_s, self.weights, self.reach, p.occ_range, check_all, cost, gap,
+                     valid)
         if i < 0:
             v, w = self.brake(v0, w0)
             return DWAResult(v, w, "no_trajectory", V, W, cost, valid, 0.0, win, check_all)

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ibjps.grid.gridmap import GridMap
-from ibjps.local.costmap import LocalMap
+from ibjps.local.costmap import LocalMap, prune_with_clearance
 from ibjps.local.dwa import DWAPlanner, DWAResult
 from ibjps.local.params import DWAParams
 from ibjps.local.robot import FourWheelDiffDrive, wrap_angle
@@ -206,8 +206,10 @@ class Navigator:
 
     def _replan(self, pose) -> bool:
         """Plan from the robot's cell to the goal on the static map plus the sensed obstacles."""
+        from ibjps.path.metrics import dense_cells
         from ibjps.path.smooth import smooth
         from ibjps.planner import Planner
+        from ibjps.search.presets import resolve
 
         self._t_last_replan = self.t
         grid = self.local_map.as_gridmap()
@@ -220,19 +222,33 @@ class Navigator:
         if blocked[goal[1], goal[0]]:
             self.reason = "a sensed obstacle covers the goal"
             return False
-        res = Planner(grid).plan(start, goal, self.params.global_planner)
+        pruned = resolve(self.params.global_planner).prune
+        res = Planner(grid).plan(start, goal, self.params.global_planner, prune=False)
         if not res.found:
             self.reason = f"no path on the map with {int(self.local_map.sensed.sum())} sensed obstacle cells"
             return False
+        # the robot has a radius: the pruning's line of sight must keep it from the obstacles (the plain
+        # rule lets a segment graze a corner), and so must the smoothed curves
+        radius = self.robot.outer_radius_m
+        waypoints = np.asarray(res.waypoints, dtype=np.int64)
+        if pruned:
+            waypoints = prune_with_clearance(blocked, dense_cells(waypoints).astype(np.int64),
+                                             min(radius, 0.5 * self.grid.resolution) / self.grid.resolution)
+        corners = np.stack(grid.cell_to_world(waypoints[:, 0], waypoints[:, 1]), axis=1)
+        pts = corners
         try:
-            pts = smooth(res, grid).points
-        except ValueError:  # a degenerate path: follow the cells themselves
-            pts = np.stack(grid.cell_to_world(res.waypoints[:, 0], res.waypoints[:, 1]), axis=1)
+            sp = smooth(waypoints, grid)
+            check = LocalMap(grid)
+            if np.all(check.clearance(sp.points, cap_m=radius + 1.0) >= min(radius, 0.5 * self.grid.resolution)
+                      - 1e-9):
+                pts = sp.points
+        except ValueError:  # a degenerate path: follow the waypoints themselves
+            pass
         # begin at the robot and end exactly at the goal, so the path covers the whole way
         pts = np.concatenate([[[float(pose[0]), float(pose[1])]], pts, [list(self.goal)]])
         pts = densify(pts, self.grid.resolution / 2)
         s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
-        self.path = GlobalPath(pts, s, np.asarray(res.waypoints), self.t)
+        self.path = GlobalPath(pts, s, waypoints, self.t)
         self.history.append(self.path)
         self._i = 0
         self._remaining_at_plan = float(s[-1])
@@ -284,10 +300,12 @@ class Navigator:
         j = i + int(np.argmin(np.hypot(seg[:, 0] - x, seg[:, 1] - y)))
         self._i = max(i, j)
 
-    def _local_goal(self, x: float, y: float) -> tuple[int, tuple[float, float]]:
-        """The farthest path point within ``lookahead`` along the path that the robot sees: the straight
-        line to it keeps the robot's radius from every obstacle. (A point behind a wall would pull the
-        Heading and Goal terms into the wall while the path goes round it.)"""
+    def _local_goal(self, x: float, y: float) -> tuple[int, int, tuple[float, float]]:
+        """``(j_look, j, local_goal)``: the path index ``lookahead`` metres ahead along the path, and the
+        farthest path point up to it that the robot sees -- the straight line to it keeps the robot's radius
+        from every obstacle. The Heading term aims at the visible point (one behind a wall would pull the
+        robot into the wall while the path goes round it); the Goal and Path terms use the path up to
+        ``j_look``."""
         from ibjps.local.costmap import segment_clearance
 
         pts, s = self.path.points, self.path.s
@@ -301,9 +319,9 @@ class Navigator:
         for k in range(len(g) - 1, 0, -1):
             if segment_clearance(blocked, a[0], a[1], g[k, 0], g[k, 1], need + 1e-6) >= need:
                 j = self._i + k
-                return j, (float(pts[j, 0]), float(pts[j, 1]))
+                return j_max, j, (float(pts[j, 0]), float(pts[j, 1]))
         j = min(self._i + 1, len(s) - 1)
-        return j, (float(pts[j, 0]), float(pts[j, 1]))
+        return j_max, j, (float(pts[j, 0]), float(pts[j, 1]))
 
     def step(self, pose, velocity=(0.0, 0.0), obstacle_xy=None, scan=None, t: float | None = None) -> NavCommand:
         """One control step. ``pose`` = (x, y, yaw), ``velocity`` = (v, w) measured; ``obstacle_xy`` (N, 2)
@@ -358,7 +376,7 @@ class Navigator:
 
         # ------------------------------------------------ follow the path with the DWA
         self._track(x, y)
-        j, local_goal = self._local_goal(x, y)
+        j_look, j, local_goal = self._local_goal(x, y)
         # facing away from the local goal while (nearly) stopped: turn on the spot first -- a DWA window
         # from rest is too small for a sharp turn, and a curve out of it may not fit between the obstacles
         err = wrap_angle(math.atan2(local_goal[1] - y, local_goal[0] - x) - yaw)
@@ -366,7 +384,7 @@ class Navigator:
                 and math.hypot(local_goal[0] - x, local_goal[1] - y) > 1e-3):
             cmd = self._rotate_towards(yaw + err, yaw, velocity, "turning towards the path")
             return NavCommand(cmd.v, cmd.w, DRIVING, replanned, cmd.reason, local_goal)
-        seg = self.path.points[self._i:j + 1]
+        seg = self.path.points[self._i:j_look + 1]
         res = self.dwa.compute(self.local_map, pose, velocity, local_goal, seg)
         # oscillation watchdog (move_base's rule): the timer restarts whenever the robot has moved
         # oscillation_distance from where it last restarted

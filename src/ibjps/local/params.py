@@ -44,7 +44,7 @@ class DWAParams:
     #: sigma of Eq. (8): weight of Occ, ``(occ_range - c) / (occ_range - r)`` for the trajectory's smallest
     #: clearance c (0 when c >= occ_range, 1 at contact); trajectories with c below the robot radius are
     #: discarded, never scored.
-    occdist_weight: float = 0.3
+    occdist_weight: float = 0.1
     #: tau of Eq. (8), the overall scale of G; it does not change which trajectory is chosen.
     tau: float = 1.0
     #: clearance beyond which an obstacle no longer costs anything (the Occ term), metres.

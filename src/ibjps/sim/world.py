@@ -64,9 +64,10 @@ class Laser:
 
 
 @njit(cache=True)
-def _cast_static(blocked, gx0, gy0, dirx, diry, max_cells, out):
+def _cast_static(blocked, gx0, gy0, dirx, diry, max_cells, out, hit_cell):
     """Distance (cells) along each unit direction from (gx0, gy0) to the first blocked cell square or the map
-    edge, at most ``max_cells``."""
+    edge, at most ``max_cells``; ``hit_cell[i]`` = (x, y) of the cell the beam stopped in (which may be off
+    the map)."""
     H, W = blocked.shape
     for i in range(dirx.shape[0]):
         dx, dy = dirx[i], diry[i]
@@ -94,6 +95,8 @@ def _cast_static(blocked, gx0, gy0, dirx, diry, max_cells, out):
                 t = max_cells
                 break
         out[i] = min(t, max_cells)
+        hit_cell[i, 0] = ix
+        hit_cell[i, 1] = iy
 
 
 @dataclass
@@ -131,8 +134,12 @@ class World:
         g0 = self.truth.to_grid([[x, y]])[0]
         res = self.known.resolution
         dist = np.empty(n)
-        _cast_static(self.truth.blocked, float(g0[0]), float(g0[1]), gdx, gdy, rmax / res, dist)
+        cell = np.empty((n, 2), dtype=np.int64)
+        _cast_static(self.truth.blocked, float(g0[0]), float(g0[1]), gdx, gdy, rmax / res, dist, cell)
         dist *= res
+        # where each beam ends, and the centre of what it hit: the reported point is moved 1 mm towards
+        # that centre, so it lies inside the obstacle's cell even for a grazing beam
+        centre = np.stack(self.known.cell_to_world(cell[:, 0], cell[:, 1]), axis=1)
         # moving squares: slab test per beam
         for ob in self.moving:
             ox, oy = ob.position(t)
@@ -145,11 +152,15 @@ class World:
             # (a beam parallel to a side divides by 0: +-inf give the right answer; 0/0 = NaN is no hit)
             hitm = (tmax >= np.maximum(tmin, 0)) & np.isfinite(tmin)
             dm = np.where(hitm, np.maximum(tmin, 0.0), np.inf)
-            dist = np.minimum(dist, dm)
+            nearer = dm < dist
+            dist = np.where(nearer, dm, dist)
+            centre[nearer] = (ox, oy)
         hit = dist < rmax - 1e-9
-        # a hit point is nudged 1 mm into the obstacle so that it lands in the obstacle's cell
-        d_end = np.where(hit, dist + 1e-3, dist)
-        end = np.stack([x + c * d_end, y + s * d_end], axis=1)
+        end = np.stack([x + c * dist, y + s * dist], axis=1)
+        toward = centre - end
+        norm = np.hypot(toward[:, 0], toward[:, 1])
+        norm[norm == 0] = 1.0
+        end = np.where(hit[:, None], end + 1e-3 * toward / norm[:, None], end)
         return np.array([[x, y]]), end, hit
 
     # ------------------------------------------------------------------ judging
