@@ -112,6 +112,7 @@ class Ros:
         from nav_msgs.msg import OccupancyGrid, Odometry, Path
         from nav_msgs.srv import GetPlan, GetPlanRequest
         from rosgraph_msgs.msg import Log
+        from sensor_msgs.msg import LaserScan
 
         self.procs = procs
         self.actionlib, self.GoalStatus, self.MoveBaseAction, self.MoveBaseGoal = (actionlib, GoalStatus,
@@ -122,7 +123,7 @@ class Ros:
         self.pose_pub = rospy.Publisher("/initialpose", PoseWithCovarianceStamped, queue_size=1, latch=True)
         self.simple_pub = rospy.Publisher("/move_base_simple/goal", PoseStamped, queue_size=1)
         self.odom_pub = None
-        self.PoseWithCovarianceStamped, self.Odometry = PoseWithCovarianceStamped, Odometry
+        self.PoseWithCovarianceStamped, self.Odometry, self.LaserScan = PoseWithCovarianceStamped, Odometry, LaserScan
         self.lock = threading.Lock()
         self.plans, self.logs, self.results, self.cmds = [], [], [], []
         self.odom = None
@@ -477,3 +478,48 @@ def test_malformed_map_and_odometry_are_logged_and_the_node_keeps_serving(ros):
     pts = _plan_points(resp)
     assert len(pts) > 0 and max(pts[:, 1]) > 2.0
     assert ros.procs.procs[-1][1].poll() is None
+
+
+def _scan_of_wall(ros, pose, wall_x, y0, y1, n=41, fov=1.2, range_max=8.0):
+    """A LaserScan (base frame, laser at the robot's centre) of the world segment x = wall_x, y0..y1."""
+    x, y, yaw = pose
+    angles = -fov / 2 + fov / (n - 1) * np.arange(n)
+    ranges = []
+    for a in angles:
+        c, s = math.cos(yaw + a), math.sin(yaw + a)
+        r = (wall_x - x) / c if c > 1e-9 else math.inf
+        ranges.append(r if 0 < r < range_max and y0 <= y + r * s <= y1 else math.inf)
+    scan = ros.LaserScan()
+    scan.header.frame_id = "base_link"
+    scan.header.stamp = ros.rospy.Time.now()
+    scan.angle_min, scan.angle_increment = float(angles[0]), float(angles[1] - angles[0])
+    scan.range_min, scan.range_max = 0.05, range_max
+    scan.ranges = ranges
+    return scan
+
+
+def test_laser_obstacles_on_the_path_trigger_a_replan(ros):
+    grid = open_map()
+    _use_map(ros, grid)
+    ros.place_robot(0.0, 0.5, 0.0)
+    c = ros.client()
+    n_plans = len(ros.plans)
+    c.send_goal(ros.goal(4.0, 0.5))
+    assert wait_for(lambda: c.get_state() == ros.GoalStatus.ACTIVE and len(ros.plans) > n_plans, 10.0)
+    n_plans = len(ros.plans)
+    pub = ros.rospy.Publisher("/scan", ros.LaserScan, queue_size=1)
+    assert wait_for(lambda: pub.get_num_connections() > 0, 5.0)
+
+    def scan_until_replanned():  # a laser at 10 Hz seeing a wall that is not on the map
+        pub.publish(_scan_of_wall(ros, ros.pose(), 1.5, 0.0, 1.0))
+        time.sleep(0.1)
+        return len(ros.plans) > n_plans
+
+    assert wait_for(scan_until_replanned, 10.0, 0.0), "no re-plan after an obstacle appeared on the path"
+    new = np.array([[p.pose.position.x, p.pose.position.y] for p in ros.plans[-1].poses])
+    wall = [(1.5, y) for y in np.linspace(0.05, 0.95, 10)]
+    assert min(math.dist(p, q) for p in new for q in wall) > 0.1  # round the sensed wall
+    pub.unregister()
+    c.cancel_goal()
+    assert c.wait_for_result(ros.rospy.Duration(10))
+    assert c.get_state() == ros.GoalStatus.PREEMPTED
