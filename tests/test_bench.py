@@ -265,3 +265,19 @@ def test_missing_optional_packages_are_clear_errors(capsys, tmp_path, monkeypatc
     monkeypatch.setitem(sys.modules, "python_motion_planning", None)
     code, _, err = run(capsys, "bench", scen, "--limit", "2", "--peers", "pmp", "--out", tmp_path / "o", "-q")
     assert_user_error(code, err, "python_motion_planning", "bench-pmp")
+
+
+def test_speedups_compare_like_with_like():
+    def row(alg, kind, time_s, wall_s, line=2):
+        return bench.Row(map="m", scen_file="m.map.scen", scen_line=line, bucket=0, start_x=0, start_y=0, goal_x=1,
+                         goal_y=0, optimal_length=1.0, tolerance=1e-6, algorithm=alg, kind=kind,
+                         optimal_claimed=True, found=True, length=1.0, ratio=1.0, valid=True, reason="",
+                         optimal_ok=True, expansions=None, generated=None, time_s=time_s, wall_s=wall_s)
+
+    rows = [row("jps", "ours", 10.0, 20.0), row("astar", "ours", 30.0, 40.0), row("tcod", "peer", 80.0, 80.0),
+            row("jps", "ours", 1.0, 2.0, line=3)]  # a query astar did not run: left out
+    baseline, sp = bench.speedups(rows)
+    assert baseline == "astar"
+    got = {s["algorithm"]: (s["queries"], s["speedup"]) for s in sp}
+    assert got == {"jps": (1, 3.0), "tcod": (1, 0.5)}  # ours by search time; the peer against astar's whole call
+    assert bench.speedups([r for r in rows if r.algorithm != "astar"])[0] == "jps"

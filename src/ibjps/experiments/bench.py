@@ -618,30 +618,44 @@ def summarise(rows: Sequence[Row]) -> list[dict]:
     return out
 
 
-def speedups(rows: Sequence[Row], baseline: str | None = None) -> tuple[str | None, list[dict]]:
-    """(baseline, per map and planner: mean baseline time / mean planner time over their common queries).
-    The baseline is ``astar`` if it ran, else the first planner."""
+def _baseline(rows: Sequence[Row], baseline: str | None) -> str | None:
     algs = list(dict.fromkeys(r.algorithm for r in rows if r.kind == "ours"))
     if not algs:
-        return None, []
+        return None
+    return baseline if baseline is not None else ("astar" if "astar" in algs else algs[0])
+
+
+def speedup_pairs(rows: Sequence[Row], baseline: str | None = None) -> tuple[str | None, dict]:
+    """(baseline, planner -> list of (map, optimal length, baseline time, planner time) over the queries both
+    ran). Like is compared with like: our planners by search time (``time_s``), a peer against the
+    baseline's whole ``plan`` call (``wall_s``), since a peer's time is its whole call."""
+    baseline = _baseline(rows, baseline)
     if baseline is None:
-        baseline = "astar" if "astar" in algs else algs[0]
-    by: dict[tuple[str, str], dict] = {}
+        return None, {}
+    base = {(r.scen_file, r.scen_line): r for r in rows if r.algorithm == baseline}
+    out: dict[str, list] = {}
     for r in rows:
-        by.setdefault((r.map, r.algorithm), {})[(r.scen_file, r.scen_line)] = r.time_s
+        b = base.get((r.scen_file, r.scen_line))
+        if r.algorithm == baseline or b is None:
+            continue
+        tb = b.time_s if r.kind == "ours" else b.wall_s
+        out.setdefault(r.algorithm, []).append((r.map, r.optimal_length, tb, r.time_s))
+    return baseline, out
+
+
+def speedups(rows: Sequence[Row], baseline: str | None = None) -> tuple[str | None, list[dict]]:
+    """(baseline, per map and planner: mean baseline time / mean planner time over their common queries; see
+    :func:`speedup_pairs`). The baseline is ``astar`` if it ran, else our first planner."""
+    baseline, pairs = speedup_pairs(rows, baseline)
     out = []
     for map_name in dict.fromkeys(r.map for r in rows):
-        base = by.get((map_name, baseline), {})
-        for alg in dict.fromkeys(r.algorithm for r in rows):
-            if alg == baseline:
+        for alg, ps in pairs.items():
+            sel = [(tb, ta) for m, _, tb, ta in ps if m == map_name]
+            if not sel:
                 continue
-            other = by.get((map_name, alg), {})
-            common = sorted(set(base) & set(other))
-            if not common:
-                continue
-            tb = float(np.mean([base[k] for k in common]))
-            ta = float(np.mean([other[k] for k in common]))
-            out.append({"map": map_name, "algorithm": alg, "queries": len(common),
+            tb = float(np.mean([x[0] for x in sel]))
+            ta = float(np.mean([x[1] for x in sel]))
+            out.append({"map": map_name, "algorithm": alg, "queries": len(sel),
                         "speedup": tb / ta if ta > 0 else math.inf})
     return baseline, out
 
@@ -719,7 +733,7 @@ def markdown(result: BenchResult, max_problems: int = 50) -> str:
     if sp:
         lines += ["", f"## Speed-up over {baseline}", "",
                   f"Mean {baseline} time / mean planner time over the queries both ran (> 1 = faster than "
-                  f"{baseline}).", ""]
+                  f"{baseline}); our planners by search time, peers against {baseline}'s whole `plan` call.", ""]
         lines += _table(["map", "planner", "queries", "speed-up"],
                         [[s["map"], s["algorithm"], s["queries"], _num(s["speedup"])] for s in sp], "llrr")
     probs = result.problems
@@ -802,22 +816,17 @@ def write_outputs(result: BenchResult, out_dir, overwrite: bool = False, plots: 
 
         series = {}
         for r in result.rows:
-            series.setdefault(r.algorithm, ([], [], []))
-            s = series[r.algorithm]
-            s[0].append(r.optimal_length)
-            s[1].append(r.time_s)
-            s[2].append((r.scen_file, r.scen_line))
-        written.append(save_time_vs_length_png({a: (np.array(s[0]), np.array(s[1])) for a, s in series.items()},
-                                               paths[3]))
-        if baseline is not None and len(series) > 1:
-            base = dict(zip(series[baseline][2], series[baseline][1], strict=True))
-            ratios = {}
-            for a, s in series.items():
-                if a == baseline:
-                    continue
-                keep = [i for i, k in enumerate(s[2]) if k in base]
-                ratios[a] = (np.array([s[0][i] for i in keep]),
-                             np.array([base[s[2][i]] / s[1][i] if s[1][i] > 0 else np.nan for i in keep]))
+            series.setdefault(r.algorithm, ([], []))
+            series[r.algorithm][0].append(r.optimal_length)
+            series[r.algorithm][1].append(r.time_s)
+        title = ("time vs optimal length (ours: compiled search; peers: whole call)"
+                 if any(r.kind == "peer" for r in result.rows) else None)
+        written.append(save_time_vs_length_png({a: (np.array(x), np.array(t)) for a, (x, t) in series.items()},
+                                               paths[3], title=title))
+        _, pairs = speedup_pairs(result.rows, baseline)
+        if pairs:
+            ratios = {a: (np.array([p[1] for p in ps]), np.array([p[2] / p[3] if p[3] > 0 else np.nan for p in ps]))
+                      for a, ps in pairs.items()}
             written.append(save_speedup_png(ratios, baseline, paths[4]))
         elif overwrite and paths[4].exists():
             paths[4].unlink()  # a stale plot of an earlier run must not pass for this one's

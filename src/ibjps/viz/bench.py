@@ -65,7 +65,7 @@ def _draw(ax, series: dict, unit_scale: float):
             continue
         colour = _COLOURS[k % len(_COLOURS)]
         tx, ty = _thin(x, y)
-        ax.scatter(tx, ty * unit_scale, s=3, alpha=0.25, color=colour, linewidths=0, rasterized=True)
+        ax.scatter(tx, ty * unit_scale, s=3, alpha=0.3, color=colour, linewidths=0, rasterized=True)
         cx, my = _binned_median(x, y, edges)
         ax.plot(cx, my * unit_scale, "-o", color=colour, markersize=3, linewidth=1.6,
                 label=f"{name} (n={x.size})")
