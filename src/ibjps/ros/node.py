@@ -504,8 +504,7 @@ class _Node:
         if (cmd.state, cmd.reason) != self._last_state:  # log the navigator's transitions, not every step
             self._last_state = (cmd.state, cmd.reason)
             self.rospy.loginfo(f"ibjps: {cmd.state}" + (f": {cmd.reason}" if cmd.reason else ""))
-        if cmd.replanned:
-            self._publish_plan()
+        self._publish_plan()  # only when the path changed: a re-plan, a recovery's re-plan
         if cmd.state == "goal_reached":
             return self._finish("succeeded", "goal reached")
         if cmd.state == "failed":
