@@ -37,6 +37,8 @@ controller_frequency: 20.0
 xy_goal_tolerance: 0.25
 yaw_goal_tolerance: 0.3
 max_vel_x: 1.0
+oscillation_timeout: 3.0
+max_recoveries: 2
 """
 
 
@@ -523,3 +525,38 @@ def test_laser_obstacles_on_the_path_trigger_a_replan(ros):
     c.cancel_goal()
     assert c.wait_for_result(ros.rospy.Duration(10))
     assert c.get_state() == ros.GoalStatus.PREEMPTED
+
+
+def test_a_stuck_robot_is_aborted_after_its_recoveries(ros):
+    """Last in the module: it stops the simulated base and publishes a robot that never moves."""
+    grid = open_map()
+    _use_map(ros, grid)
+    ros.place_robot(0.0, 0.5, 0.0)
+    base = next(p for name, p in ros.procs.procs if name == "simbase")
+    os.kill(base.pid, signal.SIGTERM)
+    base.wait(timeout=10)
+    pub = ros.rospy.Publisher("/odom", ros.Odometry, queue_size=1)
+    stop = threading.Event()
+
+    def stalled_base():  # the wheels spin, the robot does not move
+        odom = ros.Odometry()
+        odom.header.frame_id = "map"
+        odom.pose.pose.position.x, odom.pose.pose.position.y = 0.0, 0.5
+        odom.pose.pose.orientation.w = 1.0
+        while not stop.is_set():
+            odom.header.stamp = ros.rospy.Time.now()
+            pub.publish(odom)
+            time.sleep(0.05)
+
+    thread = threading.Thread(target=stalled_base, daemon=True)
+    thread.start()
+    try:
+        c = ros.client()
+        c.send_goal(ros.goal(3.5, 0.5))
+        assert c.wait_for_result(ros.rospy.Duration(120)), "no result for a robot that cannot move"
+        assert c.get_state() == ros.GoalStatus.ABORTED, c.get_goal_status_text()
+        assert "stuck" in c.get_goal_status_text()
+    finally:
+        stop.set()
+        thread.join(timeout=5)
+        pub.unregister()
