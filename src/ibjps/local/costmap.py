@@ -176,12 +176,13 @@ def _clearances(blocked, dist_lb, gxs, gys, cap, out):
 
 
 @njit(cache=True)
-def _raytrace(sensed, static_blocked, gx0, gy0, gxs, gys, hits):
+def _raytrace(sensed, static_blocked, gx0, gy0, gxs, gys, hits, free_t, now):
     """Clear the sensed cells crossed by each beam from (gx0, gy0) to (gxs[i], gys[i]), then mark the end
     cells of the beams that hit (``hits[i]``). Returns the number of cells whose state changed.
 
     Clearing all beams before marking any (as costmap_2d's obstacle layer does) keeps a cell that this scan
-    saw as an obstacle: a neighbouring beam that grazes its corner would otherwise clear it again."""
+    saw as an obstacle: a neighbouring beam that grazes its corner would otherwise clear it again.
+    ``free_t[y, x]`` records when a beam last crossed the cell (seen free at time ``now``)."""
     H, W = sensed.shape
     changed = 0
     for i in range(gxs.shape[0]):
@@ -198,10 +199,16 @@ def _raytrace(sensed, static_blocked, gx0, gy0, gxs, gys, hits):
         tx = ((ix + 0.5 * sx) - ax) / dx if dx != 0.0 else 1e300
         ty = ((iy + 0.5 * sy) - ay) / dy if dy != 0.0 else 1e300
         n = abs(ex - ix) + abs(ey - iy)
+        length = math.hypot(dx, dy)
         for _ in range(n):  # every cell before the end cell is seen free
-            if 0 <= ix < W and 0 <= iy < H and sensed[iy, ix]:
-                sensed[iy, ix] = 0
-                changed += 1
+            if 0 <= ix < W and 0 <= iy < H:
+                # "seen free" only where the beam crosses the middle of the cell, never a grazed corner: a
+                # free_t says for certain that nothing stood in the cell
+                if length > 0.0 and abs((ix - ax) * dy - (iy - ay) * dx) / length < 0.35:
+                    free_t[iy, ix] = now
+                if sensed[iy, ix]:
+                    sensed[iy, ix] = 0
+                    changed += 1
             if tx < ty:
                 ix += sx
                 tx += tdx
@@ -231,6 +238,8 @@ class LocalMap:
         self.grid = grid
         self.static_blocked = np.ascontiguousarray(grid.blocked, dtype=np.bool_)
         self.sensed = np.zeros(grid.shape, dtype=np.uint8)
+        #: when a laser beam last crossed each cell (seen free), seconds; -inf for never
+        self.free_t = np.full(grid.shape, -np.inf)
         ox, oy, yaw = grid.origin
         self.tf = np.array([ox, oy, math.cos(yaw), math.sin(yaw), grid.resolution, grid.height], dtype=np.float64)
         self.version = 0  # bumped on every change of the sensed layer
@@ -261,15 +270,17 @@ class LocalMap:
             self.version += 1
         return count
 
-    def update_scan(self, origin_xy, end_xy, hit) -> int:
+    def update_scan(self, origin_xy, end_xy, hit, t: float = 0.0) -> int:
         """Integrate one laser scan: beams from ``origin_xy`` to ``end_xy`` (N, 2, world metres); ``hit[i]``
-        tells whether beam i ended on an obstacle (False: max range, nothing seen). Returns cells changed."""
+        tells whether beam i ended on an obstacle (False: max range, nothing seen); ``t`` the time of the scan
+        (seconds, for :attr:`free_t`). Returns cells changed."""
         g0 = self.to_grid(origin_xy)[0]
         g = self.to_grid(end_xy)
         hit = np.ascontiguousarray(np.asarray(hit, dtype=np.bool_).reshape(-1))
         ok = np.isfinite(g).all(axis=1)
         changed = _raytrace(self.sensed, self.static_blocked, float(g0[0]), float(g0[1]),
-                            np.ascontiguousarray(g[ok, 0]), np.ascontiguousarray(g[ok, 1]), hit[ok])
+                            np.ascontiguousarray(g[ok, 0]), np.ascontiguousarray(g[ok, 1]), hit[ok], self.free_t,
+                            float(t))
         if changed:
             self.version += 1
         return int(changed)
@@ -286,16 +297,24 @@ class LocalMap:
         self.version += 1
 
     # ------------------------------------------------------------------ queries
-    def arrays(self):
-        """``(blocked, dist_lb)``: combined occupancy and the centre-distance lower-bound field (cells)."""
-        if self._cache is None or self._cache[0] != self.version:
-            from scipy import ndimage
+    def arrays(self, exclude: np.ndarray | None = None):
+        """``(blocked, dist_lb)``: combined occupancy and the centre-distance lower-bound field (cells).
 
-            blocked = self.static_blocked | (self.sensed != 0)
-            padded = np.pad(~blocked, 1, constant_values=False)
-            dist = ndimage.distance_transform_edt(padded)[1:-1, 1:-1]
-            self._cache = (self.version, np.ascontiguousarray(blocked), np.ascontiguousarray(dist))
+        ``exclude`` (H, W) bool: sensed cells to leave out (those of tracked moving obstacles, which the DWA
+        predicts instead of treating as walls); the result is then computed afresh, not cached."""
+        if exclude is not None and np.any(exclude & (self.sensed != 0)):
+            return self._fields(self.static_blocked | ((self.sensed != 0) & ~exclude))
+        if self._cache is None or self._cache[0] != self.version:
+            self._cache = (self.version, *self._fields(self.static_blocked | (self.sensed != 0)))
         return self._cache[1], self._cache[2]
+
+    @staticmethod
+    def _fields(blocked: np.ndarray):
+        from scipy import ndimage
+
+        padded = np.pad(~blocked, 1, constant_values=False)
+        dist = ndimage.distance_transform_edt(padded)[1:-1, 1:-1]
+        return np.ascontiguousarray(blocked), np.ascontiguousarray(dist)
 
     @property
     def blocked(self) -> np.ndarray:

@@ -115,7 +115,7 @@ def trajectory_free(x0, y0, th0, v, w, dt, steps, circles, blocked, dist_lb, tf)
 
 @njit(cache=True)
 def evaluate(x0, y0, th0, vs, ws, dt, steps, circles, blocked, dist_lb, tf, goal_x, goal_y, path_xy, path_s,
-             weights, reach, occ_range, check_all, cost, gap_out, valid):
+             weights, reach, occ_range, moving, evade, check_all, cost, gap_out, valid):
     """Score every sample (vs[i], ws[i]) with Eq. (8) and return the index of the cheapest collision-free
     one (-1 if none).
 
@@ -125,9 +125,13 @@ def evaluate(x0, y0, th0, vs, ws, dt, steps, circles, blocked, dist_lb, tf, goal
     so the exact test -- the expensive part near obstacles -- usually runs a few times, not for all samples.
     With ``check_all`` every sample is tested (``valid`` then describes all of them; otherwise samples
     after the chosen one keep ``valid = True`` untested). ``weights`` = (tau, alpha, beta, gamma, sigma).
-    Allocation-free apart from the sort order."""
+    ``moving`` (K, 5) ``[x, y, vx, vy, radius]`` are tracked moving obstacles, predicted at constant velocity:
+    a trajectory that meets one at the same time is ruled out -- unless ``evade``: then all of them meet one
+    (the obstacle is coming at the robot) and the trajectory that meets it latest wins, Eq. (8) breaking
+    ties. Allocation-free apart from the sort order."""
     res = tf[4]
     n = vs.shape[0]
+    nm = moving.shape[0]
     nc = circles.shape[0]
     H, W = blocked.shape
     for i in range(n):
@@ -136,12 +140,27 @@ def evaluate(x0, y0, th0, vs, ws, dt, steps, circles, blocked, dist_lb, tf, goal
         x, y, th = x0, y0, th0
         ok = True
         best_gap = occ_range
-        for _ in range(steps):
+        dyn_hit = (steps + 1) * dt  # time of the first predicted meeting with a moving obstacle
+        for step_k in range(steps):
             x, y, th = _advance(x, y, th, v, w, dt)
             c, s = math.cos(th), math.sin(th)
+            tk = (step_k + 1) * dt
             for k in range(nc):
                 ox, oy, rad = circles[k, 0], circles[k, 1], circles[k, 2]
-                gx, gy = world_to_grid(x + c * ox - s * oy, y + s * ox + c * oy, tf)
+                px = x + c * ox - s * oy
+                py = y + s * ox + c * oy
+                if dyn_hit > tk:
+                    for q in range(nm):
+                        mx = moving[q, 0] + moving[q, 2] * tk
+                        my = moving[q, 1] + moving[q, 3] * tk
+                        if math.hypot(px - mx, py - my) < moving[q, 4] + rad:
+                            dyn_hit = tk
+                            if not evade:
+                                ok = False
+                            break
+                if not ok:
+                    break
+                gx, gy = world_to_grid(px, py, tf)
                 cx = int(math.floor(gx + 0.5))
                 cy = int(math.floor(gy + 0.5))
                 if cx < 0 or cy < 0 or cx >= W or cy >= H or blocked[cy, cx]:
@@ -186,6 +205,8 @@ def evaluate(x0, y0, th0, vs, ws, dt, steps, circles, blocked, dist_lb, tf, goal
         occ = (occ_range - best_gap) / occ_range
         cost[i] = weights[0] * (weights[1] * heading + weights[2] * dgoal / reach + weights[3] * dpath / reach
                                 + weights[4] * occ)
+        if evade:
+            cost[i] -= 1e3 * dyn_hit
     order = np.argsort(cost)
     chosen = -1
     for r in range(n):
@@ -210,7 +231,8 @@ class DWAResult:
 
     v: float
     w: float
-    #: "ok" (a trajectory was chosen) or "no_trajectory" (all collide: braking command).
+    #: "ok" (a trajectory was chosen), "evade" (every trajectory meets a moving obstacle: the one that meets
+    #: it latest) or "no_trajectory" (all collide with static obstacles: braking command).
     status: str
     #: (N,) sampled linear / angular velocities, their cost G (inf = discarded) and validity.
     samples_v: np.ndarray
@@ -259,10 +281,13 @@ class DWAPlanner:
             w_lo = w_hi = max(-r.max_vel_theta, min(r.max_vel_theta, w0))
         return v_lo, v_hi, w_lo, w_hi
 
-    def samples(self, v0: float, w0: float) -> tuple[np.ndarray, np.ndarray, tuple]:
-        """The (v, w) samples of the window that the wheels can drive (flat arrays) and the window."""
+    def samples(self, v0: float, w0: float, v_min: float | None = None) -> tuple[np.ndarray, np.ndarray, tuple]:
+        """The (v, w) samples of the window that the wheels can drive (flat arrays) and the window
+        (``v_min`` lowers its linear bound, for backing away from a moving obstacle)."""
         p = self.params
         win = self.window(v0, w0)
+        if v_min is not None:
+            win = (min(win[0], v_min), *win[1:])
         v_lo, v_hi, w_lo, w_hi = win
         vs = np.linspace(v_lo, v_hi, p.vx_samples)
         ws = np.linspace(w_lo, w_hi, p.vth_samples)
@@ -290,22 +315,25 @@ class DWAPlanner:
             f = max(f, 1.0 - r.acc_lim_theta * T / abs(w0))
         return v0 * f, w0 * f
 
-    def compute(self, local_map: LocalMap, pose, velocity, local_goal, path_xy,
-                check_all: bool = False) -> DWAResult:
+    def compute(self, local_map: LocalMap, pose, velocity, local_goal, path_xy, moving=None,
+                check_all: bool = False, exclude=None) -> DWAResult:
         """Choose the next command for the robot at ``pose`` = (x, y, yaw) moving at ``velocity`` = (v, w),
         heading for ``local_goal`` (x, y) and following ``path_xy`` (M, 2) (all world metres). With
         ``check_all`` every sample gets the exact collision test (for plots and tests; the choice is the
-        same)."""
+        same). ``moving`` (K, 5) ``[x, y, vx, vy, radius]``: moving obstacles to keep clear of over the
+        horizon (see :class:`~ibjps.local.tracker.ObstacleTracker`); ``exclude`` the sensed cells they
+        occupy, which are then predicted rather than treated as walls."""
         x0, y0, th0 = (float(c) for c in pose)
         v0, w0 = (float(c) for c in velocity)
         if not all(math.isfinite(c) for c in (x0, y0, th0)):
             raise ValueError(f"the robot pose must be finite, got {tuple(pose)}")
         V, W, win = self.samples(v0, w0)
-        blocked, dist = local_map.arrays()
+        blocked, dist = local_map.arrays(exclude)
         path = np.ascontiguousarray(np.asarray(path_xy, dtype=np.float64).reshape(-1, 2))
         if len(path) == 0:
             path = np.array([[float(c) for c in local_goal]])
         path_s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
+        moving = np.zeros((0, 5)) if moving is None else np.ascontiguousarray(np.asarray(moving, float).reshape(-1, 5))
         gx, gy = (float(c) for c in local_goal)
         n = len(V)
         cost = np.empty(n)
@@ -313,8 +341,19 @@ class DWAPlanner:
         valid = np.empty(n, dtype=np.bool_)
         p = self.params
         i = evaluate(x0, y0, th0, V, W, p.sim_time / p.sim_steps, p.sim_steps, self.circles, blocked, dist,
-                     local_map.tf, gx, gy, path, path_s, self.weights, self.reach, p.occ_range, check_all, cost, gap,
-                     valid)
+                     local_map.tf, gx, gy, path, path_s, self.weights, self.reach, p.occ_range, moving, False,
+                     check_all, cost, gap, valid)
+        if i < 0 and len(moving):
+            # everything meets a moving obstacle: stay out of its way as long as possible, backing off too
+            r = self.robot
+            V2, W2, _ = self.samples(v0, w0, v_min=max(r.escape_vel, v0 - r.acc_lim_x * p.control_period))
+            cost2, gap2, valid2 = np.empty(len(V2)), np.empty(len(V2)), np.empty(len(V2), dtype=np.bool_)
+            k = evaluate(x0, y0, th0, V2, W2, p.sim_time / p.sim_steps, p.sim_steps, self.circles, blocked, dist,
+                         local_map.tf, gx, gy, path, path_s, self.weights, self.reach, p.occ_range, moving, True,
+                         False, cost2, gap2, valid2)
+            if k >= 0:
+                return DWAResult(float(V2[k]), float(W2[k]), "evade", V2, W2, cost2, valid2, float(gap2[k]), win,
+                                 False)
         if i < 0:
             v, w = self.brake(v0, w0)
             return DWAResult(v, w, "no_trajectory", V, W, cost, valid, 0.0, win, check_all)

@@ -29,6 +29,7 @@ from ibjps.local.costmap import LocalMap, prune_with_clearance
 from ibjps.local.dwa import DWAPlanner, DWAResult
 from ibjps.local.params import DWAParams
 from ibjps.local.robot import FourWheelDiffDrive, wrap_angle
+from ibjps.local.tracker import ObstacleTracker
 
 DRIVING = "driving"
 GOAL_REACHED = "goal_reached"
@@ -100,6 +101,7 @@ class Navigator:
             self.params = replace(self.params, global_planner=algorithm)
         self.dwa = DWAPlanner(self.robot, self.params)
         self.local_map = LocalMap(grid)
+        self.tracker = ObstacleTracker(max_speed=2 * self.robot.max_vel_x + 1.0)
         self.path: GlobalPath | None = None
         #: every global path planned for the current goal (the first one and the replans), in order.
         self.history: list[GlobalPath] = []
@@ -212,8 +214,8 @@ class Navigator:
         from ibjps.search.presets import resolve
 
         self._t_last_replan = self.t
-        grid = self.local_map.as_gridmap()
-        blocked = grid.blocked
+        blocked = self.local_map.blocked & ~self._transient()
+        grid = self.grid.replace(blocked=blocked)
         start = self._free_cell_near(pose[0], pose[1], blocked)
         goal = self.grid.world_to_cell(*self.goal)
         if start is None:
@@ -260,12 +262,35 @@ class Navigator:
         self.reason = ""
         return True
 
+    #: a sensed cell seen free this recently (seconds) can hold a moving obstacle
+    DYNAMIC_MEMORY_S = 5.0
+
+    def _transient(self) -> np.ndarray:
+        """(H, W) bool: sensed cells that hold a tracked moving obstacle -- occupied now, seen free by a beam
+        within the last few seconds, and next to a confirmed moving track. They do not trigger a replan, are
+        not planned around, and the DWA predicts the obstacle instead of treating them as walls. A static
+        obstacle is never seen free, so it never passes the test whatever the tracker believes."""
+        mask = np.zeros(self.local_map.sensed.shape, dtype=bool)
+        moving = self.tracker.moving()
+        if len(moving) == 0:
+            return mask
+        recent = (self.local_map.sensed != 0) & (self.local_map.free_t >= self.t - self.DYNAMIC_MEMORY_S)
+        cells = np.argwhere(recent)
+        if len(cells) == 0:
+            return mask
+        g = self.local_map.to_grid(moving[:, :2])
+        r = moving[:, 4] / self.grid.resolution + 0.75
+        d = np.hypot(cells[:, None, 1] - g[None, :, 0], cells[:, None, 0] - g[None, :, 1])
+        near = np.any(d <= r[None, :], axis=1)
+        mask[cells[near, 0], cells[near, 1]] = True
+        return mask
+
     def _sensed_near_path(self, start_index: int = 0) -> set:
         """Sensed cells (x, y) closer than the robot's outer radius to the global path from ``start_index``
         on (within ``replan_check_distance`` when that is set)."""
         if self.path is None:
             return set()
-        sensed = np.argwhere(self.local_map.sensed != 0)  # (row, col)
+        sensed = np.argwhere((self.local_map.sensed != 0) & ~self._transient())  # (row, col)
         if len(sensed) == 0:
             return set()
         s, i = self.path.s, start_index
@@ -333,10 +358,21 @@ class Navigator:
         if not all(math.isfinite(c) for c in pose):
             v, w = self.dwa.brake(*velocity)
             return NavCommand(v, w, self.state, reason="the pose is not finite: braking")
+        seen = []
         if scan is not None:
-            self.local_map.update_scan(*scan)
+            self.local_map.update_scan(*scan, t=self.t)
+            end, hit = np.asarray(scan[1], dtype=float).reshape(-1, 2), np.asarray(scan[2], dtype=bool).reshape(-1)
+            seen.append(end[hit])
         if obstacle_xy is not None and len(obstacle_xy):
             self.local_map.mark_points(obstacle_xy)
+            seen.append(np.asarray(obstacle_xy, dtype=float).reshape(-1, 2))
+        if seen:  # obstacles off the known map feed the tracker of moving obstacles
+            pts = np.concatenate(seen)
+            g = np.floor(self.local_map.to_grid(pts) + 0.5).astype(np.int64)
+            on = (g[:, 0] >= 0) & (g[:, 1] >= 0) & (g[:, 0] < self.grid.width) & (g[:, 1] < self.grid.height)
+            known = np.zeros(len(pts), dtype=bool)
+            known[on] = self.local_map.static_blocked[g[on, 1], g[on, 0]]
+            self.tracker.update(pts[on & ~known], self.t)
         if self.state in (IDLE, FAILED, GOAL_REACHED) or self.goal is None or self.path is None:
             v, w = self.dwa.brake(*velocity)
             return NavCommand(v, w, self.state if self.goal is not None else IDLE, reason=self.reason)
@@ -385,7 +421,16 @@ class Navigator:
             cmd = self._rotate_towards(yaw + err, yaw, velocity, "turning towards the path")
             return NavCommand(cmd.v, cmd.w, DRIVING, replanned, cmd.reason, local_goal)
         seg = self.path.points[self._i:j_look + 1]
-        res = self.dwa.compute(self.local_map, pose, velocity, local_goal, seg)
+        moving = self.tracker.moving()
+        exclude = None
+        if len(moving):
+            # a moving obstacle's cells stay walls for the DWA (a 1-cell-coarse but safe outline of it), except
+            # those the robot itself touches: there the prediction alone keeps it away, or it could not move
+            exclude = self._transient()
+            g = self.local_map.to_grid([[x, y]])[0]
+            yy, xx = np.indices(exclude.shape)
+            exclude &= np.hypot(xx - g[0], yy - g[1]) <= self.robot.outer_radius_m / self.grid.resolution + 1.0
+        res = self.dwa.compute(self.local_map, pose, velocity, local_goal, seg, moving=moving, exclude=exclude)
         # oscillation watchdog (move_base's rule): the timer restarts whenever the robot has moved
         # oscillation_distance from where it last restarted
         if self._anchor is None or math.hypot(x - self._anchor[0], y - self._anchor[1]) >= p.oscillation_distance:
