@@ -8,6 +8,7 @@ import order below is the order of ``ibjps --help``. A new subcommand is a new m
 from ibjps.cli import maps_cmds as _maps_cmds  # noqa: E402,F401  (registers info, convert, maps)
 from ibjps.cli import paper_cmds as _paper_cmds  # noqa: E402,F401  (registers demo, paper)
 from ibjps.cli import plan_cmd as _plan_cmd  # noqa: E402,F401  (registers plan)
+from ibjps.cli import simulate_cmd as _simulate_cmd  # noqa: E402,F401  (registers simulate)
 
 # isort: split
 from ibjps.cli import bench_cmd as _bench_cmd  # noqa: E402,F401  (registers bench; after plan in --help)

@@ -142,15 +142,19 @@ def paper30(v_max: float = 1.5) -> SimScenario:
                        max_time_s=120.0, seed=None)
 
 
-def random_scenario(seed: int, map_names=None, v_max: float = 1.5) -> SimScenario:
-    """A seeded random scenario (see the module doc). The same seed gives the same scenario."""
+def random_scenario(seed: int, grid: GridMap | None = None, v_max: float = 1.5) -> SimScenario:
+    """A seeded random scenario (see the module doc) on ``grid``, or on a bundled map chosen by the seed.
+    The same seed (and map) gives the same scenario."""
     rng = np.random.default_rng(seed)
-    names = list(map_names or maps.names())
-    name = names[int(rng.integers(len(names)))]
-    grid = maps.bundled(name)
+    if grid is None:
+        names = maps.names()
+        grid = maps.bundled(names[int(rng.integers(len(names)))])
+    name = grid.name or "map"
     free = np.argwhere(~grid.blocked)[:, ::-1]  # (x, y)
     labels, _ = grid.connected_components()
     diag = math.hypot(grid.width, grid.height) * grid.resolution
+    if len(free) < 2:
+        raise ValueError(f"{name}: a scenario needs at least two free cells")
     for _ in range(200):
         a, b = free[rng.integers(len(free), size=2)]
         a, b = (int(a[0]), int(a[1])), (int(b[0]), int(b[1]))
@@ -158,8 +162,8 @@ def random_scenario(seed: int, map_names=None, v_max: float = 1.5) -> SimScenari
             continue
         if math.dist(grid.cell_to_world(*a), grid.cell_to_world(*b)) >= 0.45 * diag:
             break
-    else:  # pragma: no cover - the bundled maps always have such pairs
-        raise RuntimeError(f"no start/goal pair found on {name}")
+    else:
+        raise ValueError(f"{name}: no connected start and goal {0.45 * diag:.1f} m or more apart found")
     path = _first_path(grid, a, b)
     n_static = int(rng.integers(1, 5))
     unknown = _place_static(grid, path, np.sort(rng.uniform(0.2, 0.85, n_static)), a, b, keep_away_m=3.0)
@@ -187,10 +191,10 @@ def random_scenario(seed: int, map_names=None, v_max: float = 1.5) -> SimScenari
 SCENARIOS = {"paper30": paper30}
 
 
-def scenario(name: str, **options) -> SimScenario:
-    """A named scenario (``paper30``) or ``random-SEED``."""
+def scenario(name: str, grid: GridMap | None = None, v_max: float = 1.5) -> SimScenario:
+    """A named scenario (``paper30``, on its own map) or ``random-SEED`` (on ``grid`` if given)."""
     if name in SCENARIOS:
-        return SCENARIOS[name](**options)
+        return SCENARIOS[name](v_max=v_max)
     if name.startswith("random-") and name[7:].isdigit():
-        return random_scenario(int(name[7:]), **options)
+        return random_scenario(int(name[7:]), grid, v_max=v_max)
     raise ValueError(f"unknown scenario {name!r}; valid: {', '.join(SCENARIOS)} or random-SEED (e.g. random-7)")

@@ -1,0 +1,135 @@
+"""``ibjps simulate``: drive the robot through a scenario (I-BJPS + Bezier global path, DWA local planner,
+unknown static and moving obstacles), or run the scenario suite beside the baseline DWA."""
+
+from __future__ import annotations
+
+import argparse
+import errno
+import json
+import sys
+from pathlib import Path
+
+from ibjps.cli._core import EXIT_OK, MAP_HELP, command, resolve_map
+
+EXIT_NOT_REACHED = 1
+
+_DESCRIPTION = """\
+Simulate the paper's Sec. 4.3 experiment: the robot follows the I-BJPS + Bezier
+global path with the DWA (Eq. 8), senses obstacles that were not on the map with
+a simulated laser and re-plans when they block the path.
+
+Without MAP it runs the bundled 'paper30' scenario (the paper's Fig. 12). With
+MAP (a bundled name or a file) it runs a random scenario on it (--seed). Writes
+the Fig. 12 panels as a PNG (and --gif an animation) and prints the outcome;
+exit code 0 when the goal was reached, 1 when not.
+
+--suite N runs N seeded random scenarios on the bundled maps with our DWA and
+with the baseline DWA without the Path term (gamma = 0), and prints and writes
+the comparison (success, collisions, timeouts, time to goal, clearance).
+Parameters (robot and DWA): --params FILE, a YAML file with any of the names of
+ibjps/local/default_params.yaml (--print-params shows them all).
+"""
+
+
+def _args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("map", nargs="?", help=MAP_HELP + " (default: the paper30 scenario)")
+    p.add_argument("--scenario", help="'paper30' or 'random-SEED' (default: paper30 without MAP, else random)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the random scenario or of the suite (default 0)")
+    p.add_argument("--params", metavar="FILE", help="YAML file of robot and DWA parameters")
+    p.add_argument("--print-params", action="store_true", help="print every parameter with its default and exit")
+    p.add_argument("--out", default="ibjps-sim", metavar="DIR", help="output directory (default: ./ibjps-sim)")
+    p.add_argument("--gif", metavar="FILE", help="also write an animated GIF of the run")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing --gif file")
+    p.add_argument("--max-time", type=float, default=None, metavar="S", help="time limit of a run, seconds")
+    p.add_argument("--suite", type=int, metavar="N", help="run N random scenarios, ours beside the baseline")
+    p.add_argument("--workers", type=int, default=1, help="processes for --suite (default 1)")
+    p.add_argument("--json", action="store_true", help="print the result as JSON")
+
+
+@command("simulate", help="drive the robot with the DWA among unknown static and moving obstacles", args=_args,
+         description=_DESCRIPTION)
+def cmd_simulate(args) -> int:
+    from ibjps.local.params import default_params_yaml, load_config
+
+    if args.print_params:
+        print(default_params_yaml(), end="")
+        return EXIT_OK
+    robot, params = load_config(args.params)
+    if args.suite is not None:
+        return _suite(args, robot, params)
+    return _single(args, robot, params)
+
+
+def _single(args, robot, params) -> int:
+    from ibjps.sim.runner import simulate
+    from ibjps.sim.scenarios import scenario
+    from ibjps.viz.sim import save_sim_figure, save_sim_gif
+
+    gif = Path(args.gif) if args.gif else None
+    if gif is not None and gif.exists() and not args.overwrite:
+        raise FileExistsError(errno.EEXIST, "already exists (pass --overwrite to replace it)", str(gif))
+    if args.map is None:
+        sc = scenario(args.scenario or "paper30", v_max=robot.max_vel_x)
+    else:
+        grid = resolve_map(args.map)
+        name = args.scenario or f"random-{args.seed}"
+        if not name.startswith("random-"):
+            raise ValueError(f"--scenario {name} brings its own map; with MAP use --seed (random scenarios)")
+        sc = scenario(name, grid, v_max=robot.max_vel_x)
+    world = sc.world()
+    res = simulate(world, sc.start_pose, sc.goal_xy, robot=robot, params=params,
+                   max_time_s=args.max_time or sc.max_time_s)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    title = (f"{sc.name} on {sc.grid.name}: {len(sc.unknown_cells)} unknown static, {len(sc.moving)} moving "
+             f"obstacle(s)")
+    written = [save_sim_figure(world, res, out / f"{sc.name}.png", start=sc.start_pose[:2], goal=sc.goal_xy,
+                               title=title)]
+    if gif is not None:
+        written.append(save_sim_gif(world, res, gif, start=sc.start_pose[:2], goal=sc.goal_xy,
+                                    robot_radius_m=robot.outer_radius_m))
+    doc = {"scenario": sc.name, "map": sc.grid.name, **res.summary(), "files": [str(p) for p in written]}
+    (out / f"{sc.name}.json").write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
+    if args.json:
+        print(json.dumps(doc, indent=2))
+    else:
+        print(title)
+        for key, value in res.summary().items():
+            if key in ("collision_with", "robot_at_fault", "success") and res.outcome != "collision":
+                continue
+            if value not in ("", None) or key == "time_to_goal_s":
+                print(f"  {key + ':':<17} {value}")
+        for p in written:
+            print(f"  wrote {p}")
+    return EXIT_OK if res.success else EXIT_NOT_REACHED
+
+
+def _suite(args, robot, params) -> int:
+    from dataclasses import asdict
+
+    from ibjps.sim.suite import markdown, run_suite, summarise
+
+    if args.suite < 1:
+        raise ValueError("--suite needs at least 1 scenario")
+    if args.workers < 1:
+        raise ValueError("--workers must be at least 1")
+
+    def progress(done, total):
+        if sys.stderr.isatty():
+            print(f"\r  {done}/{total} runs", end="" if done < total else "\n", file=sys.stderr, flush=True)
+
+    rows = run_suite(args.suite, args.seed, workers=args.workers, robot=robot, params=params, progress=progress)
+    table = markdown(rows)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    stem = f"suite-{args.suite}-seed{args.seed}"
+    (out / f"{stem}.json").write_text(json.dumps({"summary": summarise(rows), "runs": [asdict(r) for r in rows]},
+                                                 indent=2) + "\n", encoding="utf-8")
+    (out / f"{stem}.md").write_text(f"# ibjps simulate --suite {args.suite} --seed {args.seed}\n\n{table}\n",
+                                    encoding="utf-8")
+    if args.json:
+        print(json.dumps(summarise(rows), indent=2))
+    else:
+        print(table)
+        print(f"wrote {out / (stem + '.json')} and {out / (stem + '.md')}")
+    return EXIT_OK

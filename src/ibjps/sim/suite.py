@@ -1,0 +1,136 @@
+"""The scenario suite: many seeded random scenarios, our DWA beside a baseline on the same seeds.
+
+The baseline is the same DWA without the Path term (gamma = 0, like PythonRobotics' DWA, which scores
+heading, goal and clearance only). A run is a success when it reaches the goal; a collision is split into
+static, moving with the robot at fault (it was driving towards the obstacle) and moving without (the
+obstacle ran into a robot that was stopped or moving away).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ibjps.local.params import DWAParams
+from ibjps.local.robot import FourWheelDiffDrive
+
+__all__ = ["SuiteRow", "baseline_params", "markdown", "run_one", "run_suite", "summarise"]
+
+
+@dataclass(frozen=True)
+class SuiteRow:
+    """One run of the suite (JSON-friendly)."""
+
+    controller: str
+    seed: int
+    map: str
+    unknown_static: int
+    moving: int
+    outcome: str
+    collision_with: str
+    robot_at_fault: bool
+    replans: int
+    min_clearance_m: float
+    time_to_goal_s: float | None
+    travelled_m: float
+    wall_s: float
+
+
+def baseline_params(params: DWAParams | None = None) -> DWAParams:
+    """``params`` without the Path term (gamma = 0)."""
+    return dataclasses.replace(params or DWAParams(), path_weight=0.0)
+
+
+def run_one(seed: int, controller: str = "ibjps", robot: FourWheelDiffDrive | None = None,
+            params: DWAParams | None = None) -> SuiteRow:
+    """Run the random scenario ``seed`` with ``controller`` = "ibjps" (our DWA) or "baseline"."""
+    from ibjps.sim.runner import simulate
+    from ibjps.sim.scenarios import random_scenario
+
+    params = params or DWAParams()
+    if controller == "baseline":
+        params = baseline_params(params)
+    elif controller != "ibjps":
+        raise ValueError(f"controller must be 'ibjps' or 'baseline', got {controller!r}")
+    robot = robot or FourWheelDiffDrive()
+    sc = random_scenario(seed, v_max=robot.max_vel_x)
+    t0 = time.perf_counter()
+    r = simulate(sc.world(), sc.start_pose, sc.goal_xy, robot=robot, params=params, max_time_s=sc.max_time_s)
+    return SuiteRow(controller, seed, sc.grid.name, len(sc.unknown_cells), len(sc.moving), r.outcome,
+                    r.collision_with, bool(r.robot_at_fault), r.replans, round(float(r.min_clearance_m), 4),
+                    None if r.time_to_goal_s is None else round(float(r.time_to_goal_s), 3),
+                    round(float(r.travelled_m), 3), round(time.perf_counter() - t0, 3))
+
+
+def _run_task(task):
+    return run_one(*task)
+
+
+def run_suite(n: int, seed: int = 0, controllers=("ibjps", "baseline"), workers: int = 1,
+              robot: FourWheelDiffDrive | None = None, params: DWAParams | None = None,
+              progress=None) -> list[SuiteRow]:
+    """Scenarios ``seed .. seed + n - 1``, each with every controller; ``workers`` > 1 uses processes.
+    ``progress(done, total)`` is called after each run."""
+    if int(n) != n or n < 1:
+        raise ValueError(f"the suite needs at least one scenario, got {n!r}")
+    tasks = [(s, c, robot, params) for s in range(seed, seed + int(n)) for c in controllers]
+    rows = []
+    if workers <= 1:
+        for k, task in enumerate(tasks):
+            rows.append(_run_task(task))
+            if progress:
+                progress(k + 1, len(tasks))
+    else:
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(int(workers)) as ex:
+            for k, row in enumerate(ex.map(_run_task, tasks, chunksize=1)):
+                rows.append(row)
+                if progress:
+                    progress(k + 1, len(tasks))
+    return rows
+
+
+def summarise(rows: list[SuiteRow]) -> dict[str, dict]:
+    """Per controller: runs, success rate, collisions by kind, timeouts, aborts, time to goal, clearance."""
+    out = {}
+    for c in dict.fromkeys(r.controller for r in rows):
+        rs = [r for r in rows if r.controller == c]
+        ok = [r for r in rs if r.outcome == "reached"]
+        col = [r for r in rs if r.outcome == "collision"]
+        out[c] = {
+            "runs": len(rs),
+            "success_rate": len(ok) / len(rs),
+            "collisions_static": sum(r.collision_with == "static" for r in col),
+            "collisions_moving_robot_at_fault": sum(r.collision_with == "moving" and r.robot_at_fault for r in col),
+            "collisions_moving_not_at_fault": sum(r.collision_with == "moving" and not r.robot_at_fault
+                                                  for r in col),
+            "timeouts": sum(r.outcome == "timeout" for r in rs),
+            "aborted": sum(r.outcome == "aborted" for r in rs),
+            "mean_time_to_goal_s": float(np.mean([r.time_to_goal_s for r in ok])) if ok else math.nan,
+            "mean_replans": float(np.mean([r.replans for r in rs])),
+            "min_clearance_m_of_successes": float(min(r.min_clearance_m for r in ok)) if ok else math.nan,
+            "median_min_clearance_m": float(np.median([r.min_clearance_m for r in rs])),
+            "mean_wall_s_per_run": float(np.mean([r.wall_s for r in rs])),
+        }
+    return out
+
+
+def markdown(rows: list[SuiteRow]) -> str:
+    """The summary as a Markdown table, controllers side by side."""
+    s = summarise(rows)
+    names = list(s)
+    keys = [("runs", "{:d}"), ("success_rate", "{:.1%}"), ("collisions_static", "{:d}"),
+            ("collisions_moving_robot_at_fault", "{:d}"), ("collisions_moving_not_at_fault", "{:d}"),
+            ("timeouts", "{:d}"), ("aborted", "{:d}"), ("mean_time_to_goal_s", "{:.1f}"),
+            ("mean_replans", "{:.1f}"), ("median_min_clearance_m", "{:.3f}"), ("mean_wall_s_per_run", "{:.1f}")]
+    lines = ["| metric | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
+    for k, f in keys:
+        lines.append(f"| {k} | " + " | ".join(f.format(s[n][k]) if not (isinstance(s[n][k], float)
+                                                                            and math.isnan(s[n][k])) else "-"
+                                                 for n in names) + " |")
+    return "\n".join(lines)
