@@ -56,6 +56,9 @@ occdist_weight: 0.1
 tau: 1.0
 # clearance beyond which an obstacle no longer costs anything (the Occ term), metres.
 occ_range: 0.5
+# gap the robot keeps from every obstacle on top of its radius, metres: a trajectory coming closer is discarded
+# (and the global path is pruned with radius + margin, up to half a cell).
+safety_margin: 0.05
 # distance along the global path from the robot to the local goal, metres; 0 = ``max_vel_x * sim_time``.
 lookahead: 0.0
 # when (nearly) stopped and facing more than this away from the path ahead, turn on the spot first, rad.

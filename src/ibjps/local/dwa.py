@@ -261,7 +261,10 @@ class DWAPlanner:
             raise ValueError(f"sim_time ({self.params.sim_time} s) must be at least the braking time max_vel_x / "
                              f"acc_lim_x = {self.robot.max_vel_x / self.robot.acc_lim_x:g} s, or a kept trajectory "
                              "might not be able to stop before an obstacle")
-        self.circles = np.ascontiguousarray(self.robot.collision_circles())
+        # the safety margin widens every collision circle: one number, kept everywhere the circles are used
+        circles = self.robot.collision_circles()
+        circles[:, 2] += self.params.safety_margin
+        self.circles = np.ascontiguousarray(circles)
         p = self.params
         self.weights = np.array([p.tau, p.heading_weight, p.goal_weight, p.path_weight, p.occdist_weight])
         self.reach = self.robot.max_vel_x * p.sim_time

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ibjps.grid.gridmap import GridMap
-from ibjps.local.costmap import LocalMap, prune_with_clearance
+from ibjps.local.costmap import SQRT1_2, LocalMap, prune_with_clearance
 from ibjps.local.dwa import DWAPlanner, DWAResult
 from ibjps.local.params import DWAParams
 from ibjps.local.robot import FourWheelDiffDrive, wrap_angle
@@ -225,24 +225,37 @@ class Navigator:
             self.reason = "a sensed obstacle covers the goal"
             return False
         pruned = resolve(self.params.global_planner).prune
-        res = Planner(grid).plan(start, goal, self.params.global_planner, prune=False)
-        if not res.found:
+        res_m = self.grid.resolution
+        radius = self.robot.outer_radius_m + self.params.safety_margin
+        # The robot has a radius. On a grid finer than the robot, plan on the map inflated by it (as
+        # move_base's global costmap does): the centres of the cells left free are then at least
+        # inflation - res/sqrt(2) from every obstacle. Where inflation closes the way (a doorway barely wider
+        # than the robot, or the robot's own cell next to a wall), fall back to smaller inflations, down to
+        # none. A path through cell centres keeps half a cell of clearance by itself.
+        res = None
+        for inflation in (radius + res_m * SQRT1_2, radius, 0.0):
+            if inflation <= 0.5 * res_m and inflation > 0.0:
+                continue  # inflating by less than half a cell blocks nothing on this grid
+            plan_grid = grid.inflate(inflation) if inflation > 0 else grid
+            pb = plan_grid.blocked
+            if pb[start[1], start[0]] or pb[goal[1], goal[0]]:
+                continue
+            res = Planner(plan_grid).plan(start, goal, self.params.global_planner, prune=False)
+            if res.found:
+                break
+        if res is None or not res.found:
             self.reason = f"no path on the map with {int(self.local_map.sensed.sum())} sensed obstacle cells"
             return False
-        # the robot has a radius: the pruning's line of sight must keep it from the obstacles (the plain
-        # rule lets a segment graze a corner), and so must the smoothed curves
-        radius = self.robot.outer_radius_m
+        clearance = min(radius, max(0.5 * res_m, inflation - res_m * SQRT1_2))
+        # the pruning's line of sight must keep that clearance (the plain rule lets a segment graze a
+        # corner), and so must the smoothed curves
         waypoints = np.asarray(res.waypoints, dtype=np.int64)
         if pruned:
-            waypoints = prune_with_clearance(blocked, dense_cells(waypoints).astype(np.int64),
-                                             min(radius, 0.5 * self.grid.resolution) / self.grid.resolution)
-        corners = np.stack(grid.cell_to_world(waypoints[:, 0], waypoints[:, 1]), axis=1)
-        pts = corners
+            waypoints = prune_with_clearance(blocked, dense_cells(waypoints).astype(np.int64), clearance / res_m)
+        pts = np.stack(grid.cell_to_world(waypoints[:, 0], waypoints[:, 1]), axis=1)
         try:
             sp = smooth(waypoints, grid)
-            check = LocalMap(grid)
-            if np.all(check.clearance(sp.points, cap_m=radius + 1.0) >= min(radius, 0.5 * self.grid.resolution)
-                      - 1e-9):
+            if np.all(LocalMap(grid).clearance(sp.points, cap_m=radius + 1.0) >= clearance - 1e-9):
                 pts = sp.points
         except ValueError:  # a degenerate path: follow the waypoints themselves
             pass
