@@ -257,11 +257,12 @@ class LocalMap:
     def mark_points(self, xy) -> int:
         """Mark the cells containing world points ``xy`` as sensed obstacles; returns how many were new."""
         g = self.to_grid(xy)
+        g = g[np.isfinite(g).all(axis=1)]
         if g.size == 0:
             return 0
         ix = np.floor(g[:, 0] + 0.5).astype(np.int64)
         iy = np.floor(g[:, 1] + 0.5).astype(np.int64)
-        ok = (ix >= 0) & (iy >= 0) & (ix < self.grid.width) & (iy < self.grid.height) & np.isfinite(g).all(axis=1)
+        ok = (ix >= 0) & (iy >= 0) & (ix < self.grid.width) & (iy < self.grid.height)
         ix, iy = ix[ok], iy[ok]
         new = (self.sensed[iy, ix] == 0) & ~self.static_blocked[iy, ix]
         count = int(np.count_nonzero(new))

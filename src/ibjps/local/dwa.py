@@ -153,7 +153,10 @@ def evaluate(x0, y0, th0, vs, ws, dt, steps, circles, blocked, dist_lb, tf, goal
                     for q in range(nm):
                         mx = moving[q, 0] + moving[q, 2] * tk
                         my = moving[q, 1] + moving[q, 3] * tk
-                        if math.hypot(px - mx, py - my) < moving[q, 4] + rad:
+                        # between two steps the two move apart by at most `rel`; half of it on the radius
+                        # keeps them apart in between as well
+                        rel = (abs(v) + abs(w) * math.hypot(ox, oy) + math.hypot(moving[q, 2], moving[q, 3])) * dt
+                        if math.hypot(px - mx, py - my) < moving[q, 4] + rad + 0.5 * rel:
                             dyn_hit = tk
                             if not evade:
                                 ok = False

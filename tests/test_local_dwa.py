@@ -1,0 +1,137 @@
+"""The DWA: the window respects the limits, a colliding trajectory is never chosen, Eq. (8) as documented."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import ibjps
+from ibjps.local import DWAParams, DWAPlanner, FourWheelDiffDrive, LocalMap
+from test_local_costmap import brute_clearance
+
+DWA = DWAPlanner()
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.floats(-0.2, 1.5), st.floats(-2.0, 2.0))
+def test_the_window_is_what_the_accelerations_reach_in_one_period(v0, w0):
+    r, T = DWA.robot, DWA.params.control_period
+    V, W, (v_lo, v_hi, w_lo, w_hi) = DWA.samples(v0, w0)
+    assert len(V) >= 1000 or not np.all(DWA.robot.feasible(V, W))
+    assert np.all(np.abs(V - v0) <= r.acc_lim_x * T + 1e-9)
+    assert np.all(np.abs(W - w0) <= r.acc_lim_theta * T + 1e-9)
+    assert np.all(r.feasible(V, W))
+    assert v_lo >= min(r.min_vel_x, v0) - 1e-12 and v_hi <= r.max_vel_x + 1e-12
+    if w_lo <= 0 <= w_hi:
+        assert 0.0 in W  # driving straight is always a choice
+
+
+def test_default_step_samples_at_least_1000_trajectories():
+    V, W, _ = DWA.samples(0.5, 0.0)
+    assert len(V) >= 1000
+
+
+def _rollout_clear(blocked, pose, v, w, planner, n=600):
+    """Brute force: the robot's circles along the arc at n points keep their radius from every square."""
+    dt = planner.params.sim_time / n
+    x, y, th = pose
+    H = blocked.shape[0]
+    worst = math.inf
+    for _ in range(n + 1):
+        for ox, oy, rad in planner.circles:
+            px, py = x + math.cos(th) * ox - math.sin(th) * oy, y + math.sin(th) * ox + math.cos(th) * oy
+            worst = min(worst, brute_clearance(blocked, px - 0.5, H - py - 0.5) - rad)
+        x, y, th = FourWheelDiffDrive.integrate((x, y, th), v, w, dt)
+    return worst
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.integers(0, 100_000), st.sampled_from([None, (0.5, 0.3)]))
+def test_a_trajectory_through_an_obstacle_is_never_chosen(seed, footprint):
+    rng = np.random.default_rng(seed)
+    blocked = rng.random((14, 14)) < 0.25
+    grid = ibjps.GridMap(blocked)
+    lm = LocalMap(grid)
+    planner = DWAPlanner(FourWheelDiffDrive(footprint_m=footprint))
+    # a start pose that is itself clear
+    for _ in range(100):
+        x, y = rng.uniform(0.5, 13.5, 2)
+        th = rng.uniform(-math.pi, math.pi)
+        if _rollout_clear(blocked, (x, y, th), 0.0, 0.0, planner, n=1) > 0:
+            break
+    else:
+        return
+    v0, w0 = rng.uniform(0, 1.5), rng.uniform(-2, 2)
+    goal = rng.uniform(0.5, 13.5, 2)
+    res = planner.compute(lm, (x, y, th), (v0, w0), goal, np.array([[x, y], goal]), check_all=True)
+    if res.status == "ok":
+        assert _rollout_clear(blocked, (x, y, th), res.v, res.w, planner) >= -1e-9
+        assert res.valid[np.argmin(res.cost)]
+    else:
+        assert res.status == "no_trajectory" and not res.valid.any()
+        assert abs(res.v) <= abs(v0) and abs(res.w) <= abs(w0)          # braking
+        assert res.v * w0 == pytest.approx(res.w * v0, abs=1e-9)         # on the same arc
+    # the exact test of every sample agrees with brute force on a few of them
+    for i in rng.choice(len(res.valid), 5, replace=False):
+        clear = _rollout_clear(blocked, (x, y, th), res.samples_v[i], res.samples_w[i], planner, n=300)
+        if res.valid[i]:
+            assert clear >= -1e-9
+        elif clear > 0.02:  # discarded: the exact test saw a collision brute force confirms (or a near miss)
+            pytest.fail(f"sample {i} discarded with clearance {clear}")
+
+
+def test_lazy_and_full_checking_choose_the_same_command():
+    rng = np.random.default_rng(3)
+    blocked = rng.random((14, 14)) < 0.2
+    blocked[6:9, 6:9] = False
+    lm = LocalMap(ibjps.GridMap(blocked))
+    a = DWA.compute(lm, (7.0, 7.0, 0.3), (0.8, 0.1), (12.0, 9.0), np.array([[7.0, 7.0], [12.0, 9.0]]))
+    b = DWA.compute(lm, (7.0, 7.0, 0.3), (0.8, 0.1), (12.0, 9.0), np.array([[7.0, 7.0], [12.0, 9.0]]),
+                    check_all=True)
+    assert (a.v, a.w, a.status) == (b.v, b.w, b.status)
+
+
+def test_open_space_prefers_driving_at_the_goal():
+    lm = LocalMap(ibjps.GridMap(np.zeros((30, 30), bool)))
+    res = DWA.compute(lm, (5.0, 15.0, 0.0), (1.0, 0.0), (25.0, 15.0), np.array([[5.0, 15.0], [25.0, 15.0]]))
+    assert res.status == "ok" and res.w == 0.0 and res.v == pytest.approx(min(1.5, 1.0 + 1.5 * 0.05))
+
+
+def test_zero_velocity_and_coincident_goal_give_no_nan():
+    lm = LocalMap(ibjps.GridMap(np.zeros((10, 10), bool)))
+    res = DWA.compute(lm, (5.0, 5.0, 0.0), (0.0, 0.0), (5.0, 5.0), np.array([[5.0, 5.0]]))
+    assert np.all(np.isfinite(res.cost[res.valid])) and math.isfinite(res.v) and math.isfinite(res.w)
+    res = DWA.compute(lm, (5.0, 5.0, 0.0), (float("nan"), 0.0), (6.0, 5.0), np.empty((0, 2)))
+    assert math.isfinite(res.v)
+    with pytest.raises(ValueError, match="finite"):
+        DWA.compute(lm, (float("nan"), 5.0, 0.0), (0.0, 0.0), (6.0, 5.0), np.empty((0, 2)))
+
+
+def test_moving_obstacle_predicted_into_the_way_is_avoided():
+    lm = LocalMap(ibjps.GridMap(np.zeros((20, 20), bool)))
+    path = np.array([[2.0, 10.0], [18.0, 10.0]])
+    free = DWA.compute(lm, (2.0, 10.0, 0.0), (1.5, 0.0), (18.0, 10.0), path)
+    # an obstacle crossing the robot's line 2 m ahead, arriving there in about a second
+    moving = np.array([[4.2, 8.5, 0.0, 1.5, 0.3]])
+    res = DWA.compute(lm, (2.0, 10.0, 0.0), (1.5, 0.0), (18.0, 10.0), path, moving=moving)
+    assert res.v < free.v or res.w != free.w
+    t = np.linspace(0, DWA.params.sim_time, 200)
+    traj = np.array([FourWheelDiffDrive.integrate((2.0, 10.0, 0.0), res.v, res.w, tt) for tt in t])
+    ob = moving[0, :2] + moving[0, 2:4] * t[:, None]
+    assert np.all(np.hypot(*(traj[:, :2] - ob).T) >= 0.3 + DWA.circles[0, 2] - 1e-9) or res.status == "evade"
+
+
+def test_sim_time_shorter_than_the_braking_time_is_refused():
+    with pytest.raises(ValueError, match="braking time"):
+        DWAPlanner(FourWheelDiffDrive(max_vel_x=2.0, acc_lim_x=0.5), DWAParams(sim_time=2.0))
+
+
+def test_eq8_weights_change_the_choice_as_documented():
+    # with only the Path term the robot steers back onto the path; with only Goal it drives straight on
+    lm = LocalMap(ibjps.GridMap(np.zeros((30, 30), bool)))
+    path = np.array([[5.0, 12.0], [25.0, 12.0]])
+    only_path = DWAPlanner(params=DWAParams(heading_weight=0, goal_weight=0, path_weight=1, occdist_weight=0))
+    r = only_path.compute(lm, (5.0, 15.0, 0.0), (1.0, 0.0), (25.0, 15.0), path)
+    assert r.w < 0  # turn right, towards y = 12
