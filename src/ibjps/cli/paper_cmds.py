@@ -19,7 +19,7 @@ def run_demo(out_dir: str | os.PathLike, repeats: int = 10) -> list[Path]:
 
     Per bundled map a PNG of the map with its default start and goal; then the paper's reproduction
     (:mod:`ibjps.experiments.paper`): Tables 1-3 printed and written as Markdown/CSV/JSON, and Figs. 8-11
-    and 13. Extend this function for more (DWA runs)."""
+    and 13; then the DWA run of Fig. 12 (:mod:`ibjps.experiments.fig12`: panels a-e, a GIF, its figures)."""
     from ibjps.viz import save_map_png
 
     out_dir = Path(out_dir)
@@ -31,7 +31,14 @@ def run_demo(out_dir: str | os.PathLike, repeats: int = 10) -> list[Path]:
         info = maps.describe(name)
         title = f"{name}: {grid.width}x{grid.height} complex environment ({info['paper_figure']})"
         written.append(save_map_png(grid, out_dir / f"{name}.png", start=start, goal=goal, title=title))
-    return written + run_paper_outputs(out_dir, maps.names(), repeats)
+    written += run_paper_outputs(out_dir, maps.names(), repeats)
+    from ibjps.experiments.fig12 import run_fig12
+
+    res, paths = run_fig12(out_dir)
+    s = res.summary()
+    print(f"\nFig. 12 (DWA, paper30): {s['outcome']} in {s['time_to_goal_s']} s, {s['replans']} replans, "
+          f"{s['travelled_m']} m driven, smallest clearance {s['min_clearance_m']} m")
+    return written + paths
 
 
 def run_paper_outputs(out_dir, map_names, repeats: int) -> list[Path]:
