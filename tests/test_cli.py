@@ -77,7 +77,10 @@ def test_demo_writes_maps_tables_and_figures(capsys, tmp_path):
     for n in names:
         assert (out_dir / f"{n}.png").stat().st_size > 1000
     figs = sorted(p.name for p in out_dir.glob("fig*.png"))
-    assert len(figs) == len(names) + 2 * 2  # Figs. 8-10, and Figs. 11 and 13 on the 30x30 and 50x50 maps
+    # Figs. 8-10, Figs. 11 and 13 on the 30x30 and 50x50 maps, and Fig. 12 (the DWA run)
+    assert len(figs) == len(names) + 2 * 2 + 1 and "fig12_dwa.png" in figs
+    assert (out_dir / "fig12_dwa.gif").read_bytes()[:6] == b"GIF89a"
+    assert "Fig. 12 (DWA, paper30): reached" in out
     for p in out_dir.glob("*.png"):
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and p.stat().st_size > 1000
         assert p.name in out
