@@ -183,6 +183,7 @@ class Navigator:
         if old.sensed.shape == self.local_map.sensed.shape:
             self.local_map.sensed[:] = old.sensed
             self.local_map.sensed[self.local_map.static_blocked] = 0
+            self.local_map.free_t[:] = old.free_t
         if self.goal is None or pose is None or self.state in (IDLE, GOAL_REACHED, FAILED):
             return self.path is not None
         return self._replan(pose)

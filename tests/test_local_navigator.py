@@ -1,0 +1,85 @@
+"""The navigator: forward-only progress, the radius-aware global path, map updates, failure with a reason."""
+
+import math
+
+import numpy as np
+
+import ibjps
+from ibjps.local import LocalMap, Navigator, densify
+from ibjps.sim.runner import simulate
+from ibjps.sim.world import World
+
+
+def test_densify_bounds_the_spacing_and_keeps_the_corners():
+    pts = densify([[0, 0], [10, 0], [10, 3]], 0.5)
+    assert np.all(np.hypot(*np.diff(pts, axis=0).T) <= 0.5 + 1e-12)
+    assert any(np.allclose(p, [10, 0]) for p in pts) and np.allclose(pts[-1], [10, 3])
+
+
+def test_progress_along_the_path_never_goes_back():
+    grid = ibjps.maps.bundled("complex30")
+    nav = Navigator(grid)
+    seen = []
+    orig = nav.step
+
+    def step(*a, **k):
+        cmd = orig(*a, **k)
+        seen.append((nav._i, id(nav.path)))
+        return cmd
+
+    nav.step = step
+    s, g = ibjps.maps.default_query("complex30")
+    r = simulate(World(grid), (*grid.cell_to_world(*s), math.pi / 2), grid.cell_to_world(*g), navigator=nav)
+    assert r.outcome == "reached"
+    for (i0, p0), (i1, p1) in zip(seen[:-1], seen[1:], strict=True):
+        assert p0 != p1 or i1 >= i0
+
+
+def test_the_global_path_keeps_the_robot_radius_on_a_fine_map():
+    b = np.zeros((60, 80), bool)
+    b[20:60, 40:42] = True  # a wall with a gap above it; 0.1 m cells, a robot of 0.25 m
+    grid = ibjps.GridMap(b, resolution=0.1)
+    nav = Navigator(grid)
+    assert nav.set_goal(grid.cell_to_world(60, 50), (*grid.cell_to_world(20, 50), 0.0))
+    clearance = LocalMap(grid).clearance(nav.global_path_xy[1:-1])
+    assert clearance.min() >= nav.robot.robot_radius + nav.params.safety_margin - 1e-9
+    r = simulate(World(grid), (*grid.cell_to_world(20, 50), 0.0), grid.cell_to_world(60, 50), navigator=nav)
+    assert r.outcome == "reached" and r.min_clearance_m >= nav.params.safety_margin - 1e-9
+
+
+def test_a_new_map_replans_the_active_goal():
+    grid = ibjps.GridMap(np.zeros((10, 20), bool))
+    nav = Navigator(grid)
+    pose = (1.5, 5.5, 0.0)
+    assert nav.set_goal((18.5, 5.5), pose)
+    straight = len(nav.history)
+    b = np.zeros((10, 20), bool)
+    b[2:10, 10] = True
+    assert nav.update_map(grid.replace(blocked=b), pose)
+    assert len(nav.history) == straight + 1
+    assert np.all(LocalMap(grid.replace(blocked=b)).clearance(nav.global_path_xy) > 0)
+    b[:, 10] = True
+    assert not nav.update_map(grid.replace(blocked=b), pose)
+
+
+def test_a_robot_that_cannot_move_fails_with_a_reason():
+    grid = ibjps.GridMap(np.zeros((10, 10), bool))
+    nav = Navigator(grid)
+    pose = (1.5, 1.5, 0.0)
+    assert nav.set_goal((8.5, 8.5), pose)
+    states = set()
+    for k in range(2000):  # the base never moves, whatever it is told
+        cmd = nav.step(pose, (0.0, 0.0), t=k * 0.05)
+        states.add(cmd.state)
+        if cmd.state == "failed":
+            break
+    assert cmd.state == "failed" and "stuck after" in cmd.reason and "recovering" in states
+    assert (cmd.v, cmd.w) == (0.0, 0.0)
+
+
+def test_bad_poses_and_goals_are_answered_not_raised():
+    nav = Navigator(ibjps.GridMap(np.zeros((5, 5), bool)))
+    assert not nav.set_goal((float("nan"), 1.0), (1.5, 1.5, 0.0)) and "finite" in nav.reason
+    assert nav.set_goal((3.5, 3.5), (1.5, 1.5, 0.0))
+    cmd = nav.step((float("nan"), 1.5, 0.0), (0.4, 0.0))
+    assert math.isfinite(cmd.v) and cmd.v < 0.4 and "not finite" in cmd.reason
