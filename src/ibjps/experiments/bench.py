@@ -622,7 +622,9 @@ def _baseline(rows: Sequence[Row], baseline: str | None) -> str | None:
     algs = list(dict.fromkeys(r.algorithm for r in rows if r.kind == "ours"))
     if not algs:
         return None
-    return baseline if baseline is not None else ("astar" if "astar" in algs else algs[0])
+    if baseline is not None:
+        return baseline
+    return next((a for a in algs if resolve(a).name == "astar"), algs[0])  # "a*" is astar too
 
 
 def speedup_pairs(rows: Sequence[Row], baseline: str | None = None) -> tuple[str | None, dict]:
