@@ -115,7 +115,7 @@ def trajectory_free(x0, y0, th0, v, w, dt, steps, circles, blocked, dist_lb, tf)
 
 @njit(cache=True)
 def evaluate(x0, y0, th0, vs, ws, dt, steps, circles, blocked, dist_lb, tf, goal_x, goal_y, path_xy, path_s,
-             weights, reach, occ_range, moving, evade, check_all, cost, gap_out, valid):
+             weights, reach, occ_range, moving, growth, evade, check_all, cost, gap_out, valid):
     """Score every sample (vs[i], ws[i]) with Eq. (8) and return the index of the cheapest collision-free
     one (-1 if none).
 
@@ -125,8 +125,9 @@ def evaluate(x0, y0, th0, vs, ws, dt, steps, circles, blocked, dist_lb, tf, goal
     so the exact test -- the expensive part near obstacles -- usually runs a few times, not for all samples.
     With ``check_all`` every sample is tested (``valid`` then describes all of them; otherwise samples
     after the chosen one keep ``valid = True`` untested). ``weights`` = (tau, alpha, beta, gamma, sigma).
-    ``moving`` (K, 5) ``[x, y, vx, vy, radius]`` are tracked moving obstacles, predicted at constant velocity:
-    a trajectory that meets one at the same time is ruled out -- unless ``evade``: then all of them meet one
+    ``moving`` (K, 5) ``[x, y, vx, vy, radius]`` are tracked moving obstacles, predicted at constant velocity
+    with a radius that grows by ``growth`` x their speed per second (they may turn or reverse): a trajectory
+    that meets one at the same time is ruled out -- unless ``evade``: then all of them meet one
     (the obstacle is coming at the robot) and the trajectory that meets it latest wins, Eq. (8) breaking
     ties. Allocation-free apart from the sort order."""
     res = tf[4]
@@ -141,6 +142,7 @@ def evaluate(x0, y0, th0, vs, ws, dt, steps, circles, blocked, dist_lb, tf, goal
         ok = True
         best_gap = occ_range
         dyn_hit = (steps + 1) * dt  # time of the first predicted meeting with a moving obstacle
+        dyn_gap = 1e9  # smallest predicted gap to a moving obstacle (for evading)
         for step_k in range(steps):
             x, y, th = _advance(x, y, th, v, w, dt)
             c, s = math.cos(th), math.sin(th)
@@ -149,18 +151,22 @@ def evaluate(x0, y0, th0, vs, ws, dt, steps, circles, blocked, dist_lb, tf, goal
                 ox, oy, rad = circles[k, 0], circles[k, 1], circles[k, 2]
                 px = x + c * ox - s * oy
                 py = y + s * ox + c * oy
-                if dyn_hit > tk:
+                if dyn_hit > tk or evade:
                     for q in range(nm):
                         mx = moving[q, 0] + moving[q, 2] * tk
                         my = moving[q, 1] + moving[q, 3] * tk
                         # between two steps the two move apart by at most `rel`; half of it on the radius
                         # keeps them apart in between as well
-                        rel = (abs(v) + abs(w) * math.hypot(ox, oy) + math.hypot(moving[q, 2], moving[q, 3])) * dt
-                        if math.hypot(px - mx, py - my) < moving[q, 4] + rad + 0.5 * rel:
+                        speed = math.hypot(moving[q, 2], moving[q, 3])
+                        rel = (abs(v) + abs(w) * math.hypot(ox, oy) + speed) * dt
+                        gap_q = math.hypot(px - mx, py - my) - (moving[q, 4] + growth * speed * tk + rad + 0.5 * rel)
+                        if gap_q < dyn_gap:
+                            dyn_gap = gap_q
+                        if gap_q < 0.0 and dyn_hit > tk:
                             dyn_hit = tk
                             if not evade:
                                 ok = False
-                            break
+                                break
                 if not ok:
                     break
                 gx, gy = world_to_grid(px, py, tf)
@@ -208,8 +214,8 @@ def evaluate(x0, y0, th0, vs, ws, dt, steps, circles, blocked, dist_lb, tf, goal
         occ = (occ_range - best_gap) / occ_range
         cost[i] = weights[0] * (weights[1] * heading + weights[2] * dgoal / reach + weights[3] * dpath / reach
                                 + weights[4] * occ)
-        if evade:
-            cost[i] -= 1e3 * dyn_hit
+        if evade:  # keep as far from the predicted obstacles as the window allows
+            cost[i] -= 1e3 * dyn_gap
     order = np.argsort(cost)
     chosen = -1
     for r in range(n):
@@ -347,16 +353,16 @@ class DWAPlanner:
         valid = np.empty(n, dtype=np.bool_)
         p = self.params
         i = evaluate(x0, y0, th0, V, W, p.sim_time / p.sim_steps, p.sim_steps, self.circles, blocked, dist,
-                     local_map.tf, gx, gy, path, path_s, self.weights, self.reach, p.occ_range, moving, False,
-                     check_all, cost, gap, valid)
+                     local_map.tf, gx, gy, path, path_s, self.weights, self.reach, p.occ_range, moving,
+                     p.moving_uncertainty, False, check_all, cost, gap, valid)
         if i < 0 and len(moving):
             # everything meets a moving obstacle: stay out of its way as long as possible, backing off too
             r = self.robot
             V2, W2, _ = self.samples(v0, w0, v_min=max(r.escape_vel, v0 - r.acc_lim_x * p.control_period))
             cost2, gap2, valid2 = np.empty(len(V2)), np.empty(len(V2)), np.empty(len(V2), dtype=np.bool_)
             k = evaluate(x0, y0, th0, V2, W2, p.sim_time / p.sim_steps, p.sim_steps, self.circles, blocked, dist,
-                         local_map.tf, gx, gy, path, path_s, self.weights, self.reach, p.occ_range, moving, True,
-                         False, cost2, gap2, valid2)
+                         local_map.tf, gx, gy, path, path_s, self.weights, self.reach, p.occ_range, moving,
+                         p.moving_uncertainty, True, False, cost2, gap2, valid2)
             if k >= 0:
                 return DWAResult(float(V2[k]), float(W2[k]), "evade", V2, W2, cost2, valid2, float(gap2[k]), win,
                                  False)

@@ -445,6 +445,10 @@ class Navigator:
             yy, xx = np.indices(exclude.shape)
             exclude &= np.hypot(xx - g[0], yy - g[1]) <= self.robot.outer_radius_m / self.grid.resolution + 1.0
         res = self.dwa.compute(self.local_map, pose, velocity, local_goal, seg, moving=moving, exclude=exclude)
+        if len(moving) and np.min(np.hypot(moving[:, 0] - x, moving[:, 1] - y)) <= self.dwa.reach + 1.0:
+            # waiting for a moving obstacle to pass is not being stuck: the watchdog starts afresh
+            self._t_progress = self.t
+            self._t_no_traj = None
         # oscillation watchdog (move_base's rule): the timer restarts whenever the robot has moved
         # oscillation_distance from where it last restarted
         if self._anchor is None or math.hypot(x - self._anchor[0], y - self._anchor[1]) >= p.oscillation_distance:

@@ -49,6 +49,9 @@ class DWAParams:
     tau: float = 1.0
     #: clearance beyond which an obstacle no longer costs anything (the Occ term), metres.
     occ_range: float = 0.5
+    #: how far a tracked moving obstacle may stray from its constant-velocity prediction, as a fraction of its
+    #: speed per second of prediction (it may turn or reverse); its predicted radius grows by that much.
+    moving_uncertainty: float = 0.5
     #: gap the robot keeps from every obstacle on top of its radius, metres: a trajectory coming closer is
     #: discarded (and the global path is pruned with radius + margin, up to half a cell).
     safety_margin: float = 0.05
@@ -104,7 +107,7 @@ class DWAParams:
                 raise ValueError(f"DWA parameter {name} must be at least 2, got {getattr(self, name)!r}")
         for name in ("heading_weight", "goal_weight", "path_weight", "occdist_weight", "tau", "lookahead",
                      "planner_patience", "replan_min_interval", "replan_check_distance", "max_recoveries",
-                     "rotate_to_path_angle", "safety_margin",
+                     "rotate_to_path_angle", "safety_margin", "moving_uncertainty",
                      "conservative_reset_dist"):
             if getattr(self, name) < 0:
                 raise ValueError(f"DWA parameter {name} must be >= 0, got {getattr(self, name)!r}")

@@ -25,6 +25,8 @@ class Track:
     radius: float
     t: float
     moving_count: int = 0
+    #: last time the track was confirmed moving (a reversing obstacle slows through zero: keep it moving)
+    moving_t: float = -1e9
 
     @property
     def speed(self) -> float:
@@ -85,13 +87,15 @@ class ObstacleTracker:
             vx = a * (cx - tr.x) / dt + (1 - a) * tr.vx
             vy = a * (cy - tr.y) / dt + (1 - a) * tr.vy
             count = tr.moving_count + 1 if math.hypot(vx, vy) > self.min_speed else 0
-            new.append(Track(cx, cy, vx, vy, max(radius, 0.8 * tr.radius), t, count))
+            moving_t = t if count >= self.confirm else tr.moving_t
+            new.append(Track(cx, cy, vx, vy, max(radius, 0.8 * tr.radius), t, count, moving_t))
         self.tracks = new
         return new
 
-    def moving(self) -> np.ndarray:
-        """(K, 5) ``[x, y, vx, vy, radius]`` of the confirmed moving tracks."""
-        rows = [[tr.x, tr.y, tr.vx, tr.vy, tr.radius] for tr in self.tracks if tr.moving_count >= self.confirm]
+    def moving(self, hold_s: float = 1.5) -> np.ndarray:
+        """(K, 5) ``[x, y, vx, vy, radius]`` of the tracks confirmed moving within the last ``hold_s``."""
+        rows = [[tr.x, tr.y, tr.vx, tr.vy, tr.radius] for tr in self.tracks
+                if tr.moving_count >= self.confirm or tr.t - tr.moving_t <= hold_s]
         return np.array(rows, dtype=float).reshape(-1, 5)
 
     def reset(self) -> None:
