@@ -279,25 +279,28 @@ class Navigator:
     #: a sensed cell seen free this recently (seconds) can hold a moving obstacle
     DYNAMIC_MEMORY_S = 5.0
 
-    def _transient(self) -> np.ndarray:
-        """(H, W) bool: sensed cells that hold a tracked moving obstacle -- occupied now, seen free by a beam
-        within the last few seconds, and next to a confirmed moving track. They do not trigger a replan, are
-        not planned around, and the DWA predicts the obstacle instead of treating them as walls. A static
-        obstacle is never seen free, so it never passes the test whatever the tracker believes."""
+    def _moving_obstacles(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(tracks, cells)``: the tracker's moving tracks (K, 5) that hold a cell a beam saw free within the
+        last few seconds, and the (H, W) mask of those cells. A static obstacle is never seen free, so however
+        its centroid jitters as the robot's view of it changes, it is never taken for a moving one."""
         mask = np.zeros(self.local_map.sensed.shape, dtype=bool)
         moving = self.tracker.moving()
         if len(moving) == 0:
-            return mask
+            return moving, mask
         recent = (self.local_map.sensed != 0) & (self.local_map.free_t >= self.t - self.DYNAMIC_MEMORY_S)
         cells = np.argwhere(recent)
         if len(cells) == 0:
-            return mask
+            return moving[:0], mask
         g = self.local_map.to_grid(moving[:, :2])
         r = moving[:, 4] / self.grid.resolution + 0.75
-        d = np.hypot(cells[:, None, 1] - g[None, :, 0], cells[:, None, 0] - g[None, :, 1])
-        near = np.any(d <= r[None, :], axis=1)
-        mask[cells[near, 0], cells[near, 1]] = True
-        return mask
+        near = np.hypot(cells[:, None, 1] - g[None, :, 0], cells[:, None, 0] - g[None, :, 1]) <= r[None, :]
+        mask[cells[near.any(axis=1), 0], cells[near.any(axis=1), 1]] = True
+        return moving[near.any(axis=0)], mask
+
+    def _transient(self) -> np.ndarray:
+        """(H, W) bool: sensed cells that hold a tracked moving obstacle (see :meth:`_moving_obstacles`). They
+        do not trigger a replan and are not planned around (the DWA waits for them to pass)."""
+        return self._moving_obstacles()[1]
 
     def _sensed_near_path(self, start_index: int = 0) -> set:
         """Sensed cells (x, y) closer than the robot's outer radius to the global path from ``start_index``
@@ -435,12 +438,12 @@ class Navigator:
             cmd = self._rotate_towards(yaw + err, yaw, velocity, "turning towards the path")
             return NavCommand(cmd.v, cmd.w, DRIVING, replanned, cmd.reason, local_goal)
         seg = self.path.points[self._i:j_look + 1]
-        moving = self.tracker.moving()
+        moving, transient = self._moving_obstacles()
         exclude = None
         if len(moving):
             # a moving obstacle's cells stay walls for the DWA (a 1-cell-coarse but safe outline of it), except
             # those the robot itself touches: there the prediction alone keeps it away, or it could not move
-            exclude = self._transient()
+            exclude = transient
             g = self.local_map.to_grid([[x, y]])[0]
             yy, xx = np.indices(exclude.shape)
             exclude &= np.hypot(xx - g[0], yy - g[1]) <= self.robot.outer_radius_m / self.grid.resolution + 1.0
