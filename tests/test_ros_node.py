@@ -352,17 +352,19 @@ def test_make_plan_tolerance_and_failures(ros):
 
 
 def test_move_base_goal_succeeds_through_the_simulated_base(ros):
-    grid = open_map()
+    # round a wall, through the gap at its top: the robot (0.25 m) is wider than two cells of this map
+    grid = wall_map()
     _use_map(ros, grid)
     ros.place_robot(0.0, 0.5, 0.0)
     n_plans = len(ros.plans)
     c = ros.client()
     feedback = []
-    c.send_goal(ros.goal(3.0, 2.5, math.pi / 2), feedback_cb=feedback.append)
+    c.send_goal(ros.goal(3.5, 0.5, math.pi / 2), feedback_cb=feedback.append)
     assert c.wait_for_result(ros.rospy.Duration(90)), "no result in 90 s"
     assert c.get_state() == ros.GoalStatus.SUCCEEDED, c.get_goal_status_text()
     x, y, yaw = ros.pose()
-    assert math.hypot(x - 3.0, y - 2.5) <= 0.25 + 0.1  # tolerance, plus what the base rolls while braking
+    assert math.hypot(x - 3.5, y - 0.5) <= 0.25 + 0.1  # tolerance, plus what the base rolls while braking
+    assert max(p.pose.position.y for p in ros.plans[-1].poses) > 2.0  # the plan went round the wall
     assert abs(math.remainder(yaw - math.pi / 2, 2 * math.pi)) <= 0.3 + 0.1  # the goal's heading
     assert feedback and feedback[-1].base_position.header.frame_id == "map"
     assert len(ros.plans) > n_plans  # ~plan was published for the goal
