@@ -214,8 +214,9 @@ def evaluate(x0, y0, th0, vs, ws, dt, steps, circles, blocked, dist_lb, tf, goal
         occ = (occ_range - best_gap) / occ_range
         cost[i] = weights[0] * (weights[1] * heading + weights[2] * dgoal / reach + weights[3] * dpath / reach
                                 + weights[4] * occ)
-        if evade:  # keep as far from the predicted obstacles as the window allows
-            cost[i] -= 1e3 * dyn_gap
+        if evade:  # keep as far from the predicted obstacles as the window allows, and slow down: a metre
+            # per second forward is worth 0.3 m of predicted gap (the prediction is least sure far ahead)
+            cost[i] -= 1e3 * (dyn_gap - 0.3 * max(v, 0.0))
     order = np.argsort(cost)
     chosen = -1
     for r in range(n):
