@@ -175,6 +175,22 @@ def _clearances(blocked, dist_lb, gxs, gys, cap, out):
         out[i] = point_clearance(blocked, dist_lb, gxs[i], gys[i], cap)
 
 
+@njit(cache=True, inline="always")
+def dda_start(ax, ay, dx, dy):
+    """Start of a grid traversal (Amanatides-Woo) from (ax, ay) along (dx, dy), grid units: the first cell
+    ``(ix, iy)``, the steps ``(sx, sy)``, the ray parameter between two x / y cell borders ``(tdx, tdy)`` and
+    the parameter of the first x / y border ``(tx, ty)``. Ties step in y (callers test ``tx < ty``)."""
+    ix = int(math.floor(ax + 0.5))
+    iy = int(math.floor(ay + 0.5))
+    sx = 1 if dx > 0 else -1
+    sy = 1 if dy > 0 else -1
+    tdx = abs(1.0 / dx) if dx != 0.0 else 1e300
+    tdy = abs(1.0 / dy) if dy != 0.0 else 1e300
+    tx = ((ix + 0.5 * sx) - ax) / dx if dx != 0.0 else 1e300
+    ty = ((iy + 0.5 * sy) - ay) / dy if dy != 0.0 else 1e300
+    return ix, iy, sx, sy, tdx, tdy, tx, ty
+
+
 @njit(cache=True)
 def _raytrace(sensed, static_blocked, gx0, gy0, gxs, gys, hits, free_t, now):
     """Clear the sensed cells crossed by each beam from (gx0, gy0) to (gxs[i], gys[i]), then mark the end
@@ -187,17 +203,10 @@ def _raytrace(sensed, static_blocked, gx0, gy0, gxs, gys, hits, free_t, now):
     changed = 0
     for i in range(gxs.shape[0]):
         ax, ay, bx, by = gx0, gy0, gxs[i], gys[i]
-        ix = int(math.floor(ax + 0.5))
-        iy = int(math.floor(ay + 0.5))
         ex = int(math.floor(bx + 0.5))
         ey = int(math.floor(by + 0.5))
         dx, dy = bx - ax, by - ay
-        sx = 1 if dx > 0 else -1
-        sy = 1 if dy > 0 else -1
-        tdx = abs(1.0 / dx) if dx != 0.0 else 1e300
-        tdy = abs(1.0 / dy) if dy != 0.0 else 1e300
-        tx = ((ix + 0.5 * sx) - ax) / dx if dx != 0.0 else 1e300
-        ty = ((iy + 0.5 * sy) - ay) / dy if dy != 0.0 else 1e300
+        ix, iy, sx, sy, tdx, tdy, tx, ty = dda_start(ax, ay, dx, dy)
         n = abs(ex - ix) + abs(ey - iy)
         length = math.hypot(dx, dy)
         for _ in range(n):  # every cell before the end cell is seen free

@@ -70,9 +70,9 @@ rotate_to_path_angle: 1.0
 xy_goal_tolerance: 0.3
 # heading tolerance at the goal, rad (ROS ``yaw_goal_tolerance``); only used when a goal yaw is given.
 yaw_goal_tolerance: 0.2
-# without progress of ``oscillation_distance`` within this time the robot is stuck and recovers, s.
+# if the robot has not moved ``oscillation_distance`` within this time it is stuck and recovers, s.
 oscillation_timeout: 6.0
-# progress along the path that resets the oscillation timer, metres (ROS ``oscillation_reset_dist``).
+# how far the robot must move to restart the oscillation timer, metres (ROS ``oscillation_reset_dist``).
 oscillation_distance: 0.3
 # how long "no valid trajectory" is tolerated before recovering, s (move_base ``controller_patience``).
 controller_patience: 2.0

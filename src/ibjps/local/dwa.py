@@ -49,17 +49,6 @@ from ibjps.local.robot import FourWheelDiffDrive
 
 
 @njit(cache=True, inline="always")
-def _seg_dist(px, py, ax, ay, bx, by):
-    dx, dy = bx - ax, by - ay
-    L2 = dx * dx + dy * dy
-    t = 0.0
-    if L2 > 0.0:
-        t = ((px - ax) * dx + (py - ay) * dy) / L2
-        t = min(1.0, max(0.0, t))
-    return math.hypot(px - ax - t * dx, py - ay - t * dy)
-
-
-@njit(cache=True, inline="always")
 def _bilinear(f, gx, gy):
     H, W = f.shape
     x = min(max(gx, 0.0), W - 1.0)

@@ -14,7 +14,7 @@ import numpy as np
 from numba import njit
 
 from ibjps.grid.gridmap import GridMap
-from ibjps.local.costmap import LocalMap
+from ibjps.local.costmap import LocalMap, dda_start
 
 
 @dataclass(frozen=True)
@@ -71,14 +71,7 @@ def _cast_static(blocked, gx0, gy0, dirx, diry, max_cells, out, hit_cell):
     H, W = blocked.shape
     for i in range(dirx.shape[0]):
         dx, dy = dirx[i], diry[i]
-        ix = int(math.floor(gx0 + 0.5))
-        iy = int(math.floor(gy0 + 0.5))
-        sx = 1 if dx > 0 else -1
-        sy = 1 if dy > 0 else -1
-        tdx = abs(1.0 / dx) if dx != 0.0 else 1e300
-        tdy = abs(1.0 / dy) if dy != 0.0 else 1e300
-        tx = ((ix + 0.5 * sx) - gx0) / dx if dx != 0.0 else 1e300
-        ty = ((iy + 0.5 * sy) - gy0) / dy if dy != 0.0 else 1e300
+        ix, iy, sx, sy, tdx, tdy, tx, ty = dda_start(gx0, gy0, dx, dy)
         t = 0.0
         while True:
             if ix < 0 or iy < 0 or ix >= W or iy >= H or blocked[iy, ix]:
