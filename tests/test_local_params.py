@@ -53,3 +53,25 @@ def test_bad_files_say_which_file_and_what(tmp_path, text, words):
     with pytest.raises(ValueError) as err:
         load_config(f)
     assert str(f) in str(err.value) and words in str(err.value)
+
+
+def test_the_ros_docs_quote_the_current_defaults():
+    import re
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "docs" / "ros.md").read_text(encoding="utf-8")
+    robot, params = FourWheelDiffDrive(), DWAParams()
+    checked = 0
+    for line in text.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) < 2 or not cells[0].startswith("`"):
+            continue
+        names = re.findall(r"`([a-z_]+)`", cells[0])
+        values = [v.strip().strip("`") for v in cells[1].split(",")]
+        for name, value in zip(names, values, strict=False):
+            for obj in (robot, params):
+                if hasattr(obj, name):
+                    want = getattr(obj, name)
+                    assert (str(want) == value or (not isinstance(want, str) and float(value) == want)), name
+                    checked += 1
+    assert checked >= 10
