@@ -57,3 +57,10 @@ def test_suite_compares_with_the_baseline(tmp_path, capsys):
 
 def test_map_errors_name_the_file(tmp_path, capsys):
     _err(capsys, ["simulate", tmp_path / "missing.map", "--out", tmp_path], "missing.map")
+
+
+def test_static_only_suite_drops_the_moving_obstacles(tmp_path, capsys):
+    code, out, _ = run(capsys, "simulate", "--suite", "1", "--seed", "22", "--static-only", "--out", tmp_path)
+    doc = json.loads((tmp_path / "suite-1-seed22-static.json").read_text())
+    assert code == 0 and all(r["moving"] == 0 for r in doc["runs"])
+    assert all(r["collision_with"] != "moving" for r in doc["runs"])

@@ -43,6 +43,8 @@ def _args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--max-time", type=float, default=None, metavar="S", help="time limit of a run, seconds")
     p.add_argument("--suite", type=int, metavar="N", help="run N random scenarios, ours beside the baseline")
     p.add_argument("--workers", type=int, default=1, help="processes for --suite (default 1)")
+    p.add_argument("--static-only", action="store_true",
+                   help="--suite without the moving obstacles (the unknown static ones stay)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
@@ -118,14 +120,16 @@ def _suite(args, robot, params) -> int:
         if sys.stderr.isatty():
             print(f"\r  {done}/{total} runs", end="" if done < total else "\n", file=sys.stderr, flush=True)
 
-    rows = run_suite(args.suite, args.seed, workers=args.workers, robot=robot, params=params, progress=progress)
+    rows = run_suite(args.suite, args.seed, workers=args.workers, robot=robot, params=params, progress=progress,
+                     moving=not args.static_only)
     table = markdown(rows)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    stem = f"suite-{args.suite}-seed{args.seed}"
+    stem = f"suite-{args.suite}-seed{args.seed}" + ("-static" if args.static_only else "")
     (out / f"{stem}.json").write_text(json.dumps({"summary": summarise(rows), "runs": [asdict(r) for r in rows]},
                                                  indent=2) + "\n", encoding="utf-8")
-    (out / f"{stem}.md").write_text(f"# ibjps simulate --suite {args.suite} --seed {args.seed}\n\n{table}\n",
+    flags = " --static-only" if args.static_only else ""
+    (out / f"{stem}.md").write_text(f"# ibjps simulate --suite {args.suite} --seed {args.seed}{flags}\n\n{table}\n",
                                     encoding="utf-8")
     if args.json:
         print(json.dumps(summarise(rows), indent=2))

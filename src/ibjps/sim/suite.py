@@ -46,8 +46,9 @@ def baseline_params(params: DWAParams | None = None) -> DWAParams:
 
 
 def run_one(seed: int, controller: str = "ibjps", robot: FourWheelDiffDrive | None = None,
-            params: DWAParams | None = None) -> SuiteRow:
-    """Run the random scenario ``seed`` with ``controller`` = "ibjps" (our DWA) or "baseline"."""
+            params: DWAParams | None = None, moving: bool = True) -> SuiteRow:
+    """Run the random scenario ``seed`` with ``controller`` = "ibjps" (our DWA) or "baseline"; without
+    ``moving`` the scenario's moving obstacles are left out (its static ones stay)."""
     from ibjps.sim.runner import simulate
     from ibjps.sim.scenarios import random_scenario
 
@@ -58,6 +59,8 @@ def run_one(seed: int, controller: str = "ibjps", robot: FourWheelDiffDrive | No
         raise ValueError(f"controller must be 'ibjps' or 'baseline', got {controller!r}")
     robot = robot or FourWheelDiffDrive()
     sc = random_scenario(seed, v_max=robot.max_vel_x)
+    if not moving:
+        sc = dataclasses.replace(sc, moving=())
     t0 = time.perf_counter()
     r = simulate(sc.world(), sc.start_pose, sc.goal_xy, robot=robot, params=params, max_time_s=sc.max_time_s)
     return SuiteRow(controller, seed, sc.grid.name, len(sc.unknown_cells), len(sc.moving), r.outcome,
@@ -72,12 +75,12 @@ def _run_task(task):
 
 def run_suite(n: int, seed: int = 0, controllers=("ibjps", "baseline"), workers: int = 1,
               robot: FourWheelDiffDrive | None = None, params: DWAParams | None = None,
-              progress=None) -> list[SuiteRow]:
+              progress=None, moving: bool = True) -> list[SuiteRow]:
     """Scenarios ``seed .. seed + n - 1``, each with every controller; ``workers`` > 1 uses processes.
     ``progress(done, total)`` is called after each run."""
     if int(n) != n or n < 1:
         raise ValueError(f"the suite needs at least one scenario, got {n!r}")
-    tasks = [(s, c, robot, params) for s in range(seed, seed + int(n)) for c in controllers]
+    tasks = [(s, c, robot, params, moving) for s in range(seed, seed + int(n)) for c in controllers]
     rows = []
     if workers <= 1:
         for k, task in enumerate(tasks):
