@@ -20,7 +20,7 @@ Per control step (:meth:`Navigator.step`):
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -97,9 +97,9 @@ class Navigator:
         self.robot = robot or FourWheelDiffDrive()
         self.params = params or DWAParams()
         if algorithm is not None:
-            from dataclasses import replace
             self.params = replace(self.params, global_planner=algorithm)
         self.dwa = DWAPlanner(self.robot, self.params)
+        self._unstall = DWAPlanner(self.robot, replace(self.params, path_weight=0.0, occdist_weight=0.0))
         self.local_map = LocalMap(grid)
         self.tracker = ObstacleTracker(max_speed=2 * self.robot.max_vel_x + 1.0)
         self.path: GlobalPath | None = None
@@ -260,8 +260,23 @@ class Navigator:
                 pts = sp.points
         except ValueError:  # a degenerate path: follow the waypoints themselves
             pass
-        # begin at the robot and end exactly at the goal, so the path covers the whole way
-        pts = np.concatenate([[[float(pose[0]), float(pose[1])]], pts, [list(self.goal)]])
+        # begin at the robot and end exactly at the goal, so the path covers the whole way. The path starts
+        # at the centre of the robot's cell, which may lie behind or beside the robot: join the path at the
+        # farthest of its first points (two cells' worth) that the robot reaches in a straight line keeping
+        # its clearance, or the Goal and Path terms would pull the robot back to that centre first
+        from ibjps.local.costmap import segment_clearance
+
+        pts = densify(np.concatenate([pts, [list(self.goal)]]), self.grid.resolution / 2)
+        here = np.array([float(pose[0]), float(pose[1])])
+        g_here = self.local_map.to_grid([here])[0]
+        g_head = self.local_map.to_grid(pts[:min(len(pts), 5)])
+        need = clearance / res_m
+        k = 0
+        for m in range(len(g_head) - 1, 0, -1):
+            if segment_clearance(blocked, g_here[0], g_here[1], g_head[m, 0], g_head[m, 1], need + 1e-6) >= need:
+                k = m
+                break
+        pts = np.concatenate([[here], pts[k:]])
         pts = densify(pts, self.grid.resolution / 2)
         s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
         self.path = GlobalPath(pts, s, waypoints, self.t)
@@ -448,6 +463,15 @@ class Navigator:
             yy, xx = np.indices(exclude.shape)
             exclude &= np.hypot(xx - g[0], yy - g[1]) <= self.robot.outer_radius_m / self.grid.resolution + 1.0
         res = self.dwa.compute(self.local_map, pose, velocity, local_goal, seg, moving=moving, exclude=exclude)
+        if (res.status == "ok" and abs(res.v) < 0.02 and abs(res.w) < 0.02 and abs(velocity[0]) < 0.05
+                and math.hypot(local_goal[0] - x, local_goal[1] - y) > p.xy_goal_tolerance):
+            # Eq. (8) prefers standing still away from the goal: from rest the window only reaches a crawl,
+            # and for a crawl the Path and Occ terms (which only ever charge for moving) outweigh the Goal
+            # gain. This step, score with Heading and Goal alone; the collision test is the same.
+            alt = self._unstall.compute(self.local_map, pose, velocity, local_goal, seg, moving=moving,
+                                        exclude=exclude)
+            if alt.status == "ok":
+                res = alt
         if len(moving) and np.min(np.hypot(moving[:, 0] - x, moving[:, 1] - y)) <= self.dwa.reach + 1.0:
             # waiting for a moving obstacle to pass is not being stuck: the watchdog starts afresh
             self._t_progress = self.t
