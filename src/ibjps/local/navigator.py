@@ -4,17 +4,21 @@ this one class, so they behave the same.
 
 Per control step (:meth:`Navigator.step`):
 
-1. sensed obstacles enter the :class:`~ibjps.local.costmap.LocalMap`;
-2. if a sensed obstacle now lies on the global path ahead (closer to it than the robot's radius), the path
-   is re-planned with the global planner (I-BJPS by default) from the robot's cell on the map with the
-   sensed obstacles -- the paper's "real-time re-planning";
+1. sensed obstacles enter the :class:`~ibjps.local.costmap.LocalMap`, and those off the known map feed the
+   :class:`~ibjps.local.tracker.ObstacleTracker` of moving obstacles;
+2. if a newly sensed (static) obstacle now lies on the global path ahead (closer to it than the robot's
+   radius), the path is re-planned with the global planner (I-BJPS by default) from the robot's cell on the
+   map with the sensed obstacles -- the paper's "real-time re-planning";
 3. the robot's progress along the dense global path is tracked (it only moves forward, so the local goal
-   never falls back to a waypoint behind the robot) and the local goal is taken ``lookahead`` metres ahead;
-4. the DWA chooses (v, w);
-5. a watchdog turns "no progress for ``oscillation_timeout``" or "no valid trajectory for
+   never falls back to a waypoint behind the robot); the local goal is the farthest path point within
+   ``lookahead`` that the robot sees;
+4. the DWA chooses (v, w), keeping clear of the predicted moving obstacles;
+5. a watchdog turns "no movement for ``oscillation_timeout``" or "no valid trajectory for
    ``controller_patience``" into recovery behaviours (clear far sensed obstacles and replan, rotate in
    place, back off, clear all and replan); after ``max_recoveries`` of them in a row without progress the
-   goal fails.
+   goal fails. Waiting for a moving obstacle to pass does not count.
+
+docs/local-planning.md describes each rule and why it is there.
 """
 
 from __future__ import annotations
