@@ -19,7 +19,7 @@ DWA = DWAPlanner()
 def test_the_window_is_what_the_accelerations_reach_in_one_period(v0, w0):
     r, T = DWA.robot, DWA.params.control_period
     V, W, (v_lo, v_hi, w_lo, w_hi) = DWA.samples(v0, w0)
-    assert len(V) >= 1000 or not np.all(DWA.robot.feasible(V, W))
+    assert len(V) >= 1000  # (the wheel limit never cuts a default window)
     assert np.all(np.abs(V - v0) <= r.acc_lim_x * T + 1e-9)
     assert np.all(np.abs(W - w0) <= r.acc_lim_theta * T + 1e-9)
     assert np.all(r.feasible(V, W))

@@ -106,6 +106,7 @@ class Navigator:
         self._unstall = DWAPlanner(self.robot, replace(self.params, path_weight=0.0, occdist_weight=0.0))
         self.local_map = LocalMap(grid)
         self.tracker = ObstacleTracker(max_speed=2 * self.robot.max_vel_x + 1.0)
+        self._moving_memo = None  # (key, result) of _moving_obstacles for the current step
         self.path: GlobalPath | None = None
         #: every global path planned for the current goal (the first one and the replans), in order.
         self.history: list[GlobalPath] = []
@@ -302,6 +303,15 @@ class Navigator:
         """``(tracks, cells)``: the tracker's moving tracks (K, 5) that hold a cell a beam saw free within the
         last few seconds, and the (H, W) mask of those cells. A static obstacle is never seen free, so however
         its centroid jitters as the robot's view of it changes, it is never taken for a moving one."""
+        # asked several times per step (replan check, planning, DWA): computed once per step and map state
+        key = (self.t, self.local_map.version, id(self.tracker.tracks))
+        if self._moving_memo is not None and self._moving_memo[0] == key:
+            return self._moving_memo[1]
+        result = self._find_moving_obstacles()
+        self._moving_memo = (key, result)
+        return result
+
+    def _find_moving_obstacles(self) -> tuple[np.ndarray, np.ndarray]:
         mask = np.zeros(self.local_map.sensed.shape, dtype=bool)
         moving = self.tracker.moving()
         if len(moving) == 0:
@@ -462,10 +472,12 @@ class Navigator:
         if len(moving):
             # a moving obstacle's cells stay walls for the DWA (a 1-cell-coarse but safe outline of it), except
             # those the robot itself touches: there the prediction alone keeps it away, or it could not move
-            exclude = transient
             g = self.local_map.to_grid([[x, y]])[0]
-            yy, xx = np.indices(exclude.shape)
-            exclude &= np.hypot(xx - g[0], yy - g[1]) <= self.robot.outer_radius_m / self.grid.resolution + 1.0
+            cells = np.argwhere(transient)  # distances of the obstacles' few cells, not of every cell
+            reach = self.robot.outer_radius_m / self.grid.resolution + 1.0
+            near = np.hypot(cells[:, 1] - g[0], cells[:, 0] - g[1]) <= reach
+            exclude = np.zeros_like(transient)
+            exclude[cells[near, 0], cells[near, 1]] = True
         res = self.dwa.compute(self.local_map, pose, velocity, local_goal, seg, moving=moving, exclude=exclude)
         if (res.status == "ok" and abs(res.v) < 0.02 and abs(res.w) < 0.02 and abs(velocity[0]) < 0.05
                 and math.hypot(local_goal[0] - x, local_goal[1] - y) > p.xy_goal_tolerance):
