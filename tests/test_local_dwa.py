@@ -135,3 +135,27 @@ def test_eq8_weights_change_the_choice_as_documented():
     only_path = DWAPlanner(params=DWAParams(heading_weight=0, goal_weight=0, path_weight=1, occdist_weight=0))
     r = only_path.compute(lm, (5.0, 15.0, 0.0), (1.0, 0.0), (25.0, 15.0), path)
     assert r.w < 0  # turn right, towards y = 12
+
+
+def test_a_predicted_capsule_is_kept_clear_of_at_every_step():
+    # the obstacle may be anywhere on a segment across the robot's line (it might turn back): no chosen
+    # trajectory may come within the capsule's radius of the segment at the same step
+    lm = LocalMap(ibjps.GridMap(np.zeros((20, 20), bool)))
+    path = np.array([[2.0, 10.0], [18.0, 10.0]])
+    steps = DWA.params.sim_steps
+    cap = np.zeros((1, steps, 6))
+    cap[0, :, :4] = [3.9, 8.0, 3.9, 12.0]
+    cap[0, :, 4] = np.linspace(0.3, 0.5, steps)
+    cap[0, :, 5] = 1.0
+    res = DWA.compute(lm, (2.0, 10.0, 0.0), (0.5, 0.0), (18.0, 10.0), path, moving=cap, check_all=True)
+    assert res.status == "ok" and 0 < res.n_valid < len(res.valid)
+    dt = DWA.params.sim_time / steps
+    for k in np.flatnonzero(res.valid):
+        pose = (2.0, 10.0, 0.0)
+        for step in range(steps):
+            pose = FourWheelDiffDrive.integrate(pose, res.samples_v[k], res.samples_w[k], dt)
+            u = min(1.0, max(0.0, (pose[1] - 8.0) / 4.0))
+            gap = math.hypot(pose[0] - 3.9, pose[1] - 8.0 - 4.0 * u) - cap[0, step, 4] - DWA.circles[0, 2]
+            assert gap >= -1e-9
+    with pytest.raises(ValueError, match="predicted moving obstacles"):
+        DWA.compute(lm, (2.0, 10.0, 0.0), (1.0, 0.0), (18.0, 10.0), path, moving=np.zeros((1, steps + 1, 6)))

@@ -104,7 +104,7 @@ def trajectory_free(x0, y0, th0, v, w, dt, steps, circles, blocked, dist_lb, tf)
 
 @njit(cache=True)
 def evaluate(x0, y0, th0, vs, ws, dt, steps, circles, blocked, dist_lb, tf, goal_x, goal_y, path_xy, path_s,
-             weights, reach, occ_range, moving, growth, evade, check_all, cost, gap_out, valid):
+             weights, reach, occ_range, moving, evade, check_all, cost, gap_out, valid):
     """Score every sample (vs[i], ws[i]) with Eq. (8) and return the index of the cheapest collision-free
     one (-1 if none).
 
@@ -114,11 +114,12 @@ def evaluate(x0, y0, th0, vs, ws, dt, steps, circles, blocked, dist_lb, tf, goal
     so the exact test -- the expensive part near obstacles -- usually runs a few times, not for all samples.
     With ``check_all`` every sample is tested (``valid`` then describes all of them; otherwise samples
     after the chosen one keep ``valid = True`` untested). ``weights`` = (tau, alpha, beta, gamma, sigma).
-    ``moving`` (K, 5) ``[x, y, vx, vy, radius]`` are tracked moving obstacles, predicted at constant velocity
-    with a radius that grows by ``growth`` x their speed per second (they may turn or reverse): a trajectory
-    that meets one at the same time is ruled out -- unless ``evade``: then all of them meet one
-    (the obstacle is coming at the robot) and the trajectory that meets it latest wins, Eq. (8) breaking
-    ties. Allocation-free apart from the sort order."""
+    ``moving`` (K, steps, 6) ``[ax, ay, bx, by, radius, speed]`` are the predicted moving obstacles: at step
+    k the obstacle is within ``radius`` of the segment a-b, and none of its points is faster than ``speed``
+    (see :func:`~ibjps.local.tracker.predict`). A trajectory that meets one at the same time is ruled out --
+    unless ``evade``: then all of them meet one (the obstacle is coming at the robot) and the trajectory
+    that keeps the largest predicted gap wins (slower preferred), Eq. (8) breaking ties. Allocation-free
+    apart from the sort order."""
     res = tf[4]
     n = vs.shape[0]
     nm = moving.shape[0]
@@ -142,13 +143,18 @@ def evaluate(x0, y0, th0, vs, ws, dt, steps, circles, blocked, dist_lb, tf, goal
                 py = y + s * ox + c * oy
                 if dyn_hit > tk or evade:
                     for q in range(nm):
-                        mx = moving[q, 0] + moving[q, 2] * tk
-                        my = moving[q, 1] + moving[q, 3] * tk
+                        # the obstacle is within moving[q, step_k, 4] of the segment a-b at this step
+                        ax, ay = moving[q, step_k, 0], moving[q, step_k, 1]
+                        ex, ey = moving[q, step_k, 2] - ax, moving[q, step_k, 3] - ay
+                        L2 = ex * ex + ey * ey
+                        u = 0.0
+                        if L2 > 0.0:
+                            u = min(1.0, max(0.0, ((px - ax) * ex + (py - ay) * ey) / L2))
                         # between two steps the two move apart by at most `rel`; half of it on the radius
                         # keeps them apart in between as well
-                        speed = math.hypot(moving[q, 2], moving[q, 3])
-                        rel = (abs(v) + abs(w) * math.hypot(ox, oy) + speed) * dt
-                        gap_q = math.hypot(px - mx, py - my) - (moving[q, 4] + growth * speed * tk + rad + 0.5 * rel)
+                        rel = (abs(v) + abs(w) * math.hypot(ox, oy) + moving[q, step_k, 5]) * dt
+                        gap_q = math.hypot(px - ax - u * ex, py - ay - u * ey) - (moving[q, step_k, 4] + rad
+                                                                                  + 0.5 * rel)
                         if gap_q < dyn_gap:
                             dyn_gap = gap_q
                         if gap_q < 0.0 and dyn_hit > tk:
@@ -322,9 +328,10 @@ class DWAPlanner:
         """Choose the next command for the robot at ``pose`` = (x, y, yaw) moving at ``velocity`` = (v, w),
         heading for ``local_goal`` (x, y) and following ``path_xy`` (M, 2) (all world metres). With
         ``check_all`` every sample gets the exact collision test (for plots and tests; the choice is the
-        same). ``moving`` (K, 5) ``[x, y, vx, vy, radius]``: moving obstacles to keep clear of over the
-        horizon (see :class:`~ibjps.local.tracker.ObstacleTracker`); ``exclude`` the sensed cells they
-        occupy, which are then predicted rather than treated as walls."""
+        same). ``moving``: the moving obstacles to keep clear of over the horizon, either predicted, (K,
+        sim_steps, 6) as :func:`~ibjps.local.tracker.predict` gives them, or (K, 5) ``[x, y, vx, vy,
+        radius]``, then predicted at constant velocity (with the ``moving_uncertainty`` growth);
+        ``exclude`` the sensed cells they occupy, which are then predicted rather than treated as walls."""
         x0, y0, th0 = (float(c) for c in pose)
         v0, w0 = (float(c) for c in velocity)
         if not all(math.isfinite(c) for c in (x0, y0, th0)):
@@ -335,7 +342,7 @@ class DWAPlanner:
         if len(path) == 0:
             path = np.array([[float(c) for c in local_goal]])
         path_s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
-        moving = np.zeros((0, 5)) if moving is None else np.ascontiguousarray(np.asarray(moving, float).reshape(-1, 5))
+        moving = self.predicted(moving)
         gx, gy = (float(c) for c in local_goal)
         n = len(V)
         cost = np.empty(n)
@@ -344,7 +351,7 @@ class DWAPlanner:
         p = self.params
         i = evaluate(x0, y0, th0, V, W, p.sim_time / p.sim_steps, p.sim_steps, self.circles, blocked, dist,
                      local_map.tf, gx, gy, path, path_s, self.weights, self.reach, p.occ_range, moving,
-                     p.moving_uncertainty, False, check_all, cost, gap, valid)
+                     False, check_all, cost, gap, valid)
         if i < 0 and len(moving):
             # everything meets a moving obstacle: stay out of its way as long as possible, backing off too
             r = self.robot
@@ -352,7 +359,7 @@ class DWAPlanner:
             cost2, gap2, valid2 = np.empty(len(V2)), np.empty(len(V2)), np.empty(len(V2), dtype=np.bool_)
             k = evaluate(x0, y0, th0, V2, W2, p.sim_time / p.sim_steps, p.sim_steps, self.circles, blocked, dist,
                          local_map.tf, gx, gy, path, path_s, self.weights, self.reach, p.occ_range, moving,
-                         p.moving_uncertainty, True, False, cost2, gap2, valid2)
+                         True, False, cost2, gap2, valid2)
             if k >= 0:
                 return DWAResult(float(V2[k]), float(W2[k]), "evade", V2, W2, cost2, valid2, float(gap2[k]), win,
                                  False)
@@ -360,6 +367,32 @@ class DWAPlanner:
             v, w = self.brake(v0, w0)
             return DWAResult(v, w, "no_trajectory", V, W, cost, valid, 0.0, win, check_all)
         return DWAResult(float(V[i]), float(W[i]), "ok", V, W, cost, valid, float(gap[i]), win, check_all)
+
+    def times(self) -> np.ndarray:
+        """(sim_steps,) the times (s ahead) of the roll-out's steps, where moving obstacles are predicted."""
+        p = self.params
+        return (np.arange(p.sim_steps) + 1) * (p.sim_time / p.sim_steps)
+
+    def predicted(self, moving) -> np.ndarray:
+        """``moving`` as (K, sim_steps, 6) capsules (see :meth:`compute`)."""
+        p = self.params
+        if moving is None:
+            return np.zeros((0, p.sim_steps, 6))
+        m = np.asarray(moving, dtype=float)
+        if m.ndim == 3:
+            if m.shape[1:] != (p.sim_steps, 6):
+                raise ValueError(f"predicted moving obstacles must be (K, {p.sim_steps}, 6), got {m.shape}")
+            return np.ascontiguousarray(m)
+        m = m.reshape(-1, 5)
+        t = self.times()
+        out = np.empty((len(m), len(t), 6))
+        for k, (x, y, vx, vy, r) in enumerate(m):
+            speed = math.hypot(vx, vy)
+            out[k, :, 0] = out[k, :, 2] = x + vx * t
+            out[k, :, 1] = out[k, :, 3] = y + vy * t
+            out[k, :, 4] = r + p.moving_uncertainty * speed * t
+            out[k, :, 5] = speed
+        return out
 
     def rollout(self, pose, v: float, w: float) -> np.ndarray:
         """(sim_steps + 1, 3) poses of the constant-twist trajectory from ``pose`` (for drawing)."""

@@ -33,7 +33,7 @@ from ibjps.local.costmap import SQRT1_2, LocalMap, prune_with_clearance
 from ibjps.local.dwa import DWAPlanner, DWAResult
 from ibjps.local.params import DWAParams
 from ibjps.local.robot import FourWheelDiffDrive, wrap_angle
-from ibjps.local.tracker import ObstacleTracker
+from ibjps.local.tracker import ObstacleTracker, predict
 
 DRIVING = "driving"
 GOAL_REACHED = "goal_reached"
@@ -299,8 +299,8 @@ class Navigator:
     #: a sensed cell seen free this recently (seconds) can hold a moving obstacle
     DYNAMIC_MEMORY_S = 5.0
 
-    def _moving_obstacles(self) -> tuple[np.ndarray, np.ndarray]:
-        """``(tracks, cells)``: the tracker's moving tracks (K, 5) that hold a cell a beam saw free within the
+    def _moving_obstacles(self) -> tuple[list, np.ndarray]:
+        """``(tracks, cells)``: the tracker's moving tracks that hold a cell a beam saw free within the
         last few seconds, and the (H, W) mask of those cells. A static obstacle is never seen free, so however
         its centroid jitters as the robot's view of it changes, it is never taken for a moving one."""
         # asked several times per step (replan check, planning, DWA): computed once per step and map state
@@ -311,20 +311,20 @@ class Navigator:
         self._moving_memo = (key, result)
         return result
 
-    def _find_moving_obstacles(self) -> tuple[np.ndarray, np.ndarray]:
+    def _find_moving_obstacles(self) -> tuple[list, np.ndarray]:
         mask = np.zeros(self.local_map.sensed.shape, dtype=bool)
-        moving = self.tracker.moving()
-        if len(moving) == 0:
-            return moving, mask
+        tracks = self.tracker.moving_tracks()
+        if not tracks:
+            return [], mask
         recent = (self.local_map.sensed != 0) & (self.local_map.free_t >= self.t - self.DYNAMIC_MEMORY_S)
         cells = np.argwhere(recent)
         if len(cells) == 0:
-            return moving[:0], mask
-        g = self.local_map.to_grid(moving[:, :2])
-        r = moving[:, 4] / self.grid.resolution + 0.75
+            return [], mask
+        g = self.local_map.to_grid([[tr.x, tr.y] for tr in tracks])
+        r = np.array([tr.radius for tr in tracks]) / self.grid.resolution + 0.75
         near = np.hypot(cells[:, None, 1] - g[None, :, 0], cells[:, None, 0] - g[None, :, 1]) <= r[None, :]
         mask[cells[near.any(axis=1), 0], cells[near.any(axis=1), 1]] = True
-        return moving[near.any(axis=0)], mask
+        return [tr for tr, keep in zip(tracks, near.any(axis=0), strict=True) if keep], mask
 
     def _transient(self) -> np.ndarray:
         """(H, W) bool: sensed cells that hold a tracked moving obstacle (see :meth:`_moving_obstacles`). They
@@ -478,6 +478,7 @@ class Navigator:
             near = np.hypot(cells[:, 1] - g[0], cells[:, 0] - g[1]) <= reach
             exclude = np.zeros_like(transient)
             exclude[cells[near, 0], cells[near, 1]] = True
+        moving = predict(moving, self.dwa.times(), p.moving_uncertainty)
         res = self.dwa.compute(self.local_map, pose, velocity, local_goal, seg, moving=moving, exclude=exclude)
         if (res.status == "ok" and abs(res.v) < 0.02 and abs(res.w) < 0.02 and abs(velocity[0]) < 0.05
                 and math.hypot(local_goal[0] - x, local_goal[1] - y) > p.xy_goal_tolerance):
@@ -488,7 +489,7 @@ class Navigator:
                                         exclude=exclude)
             if alt.status == "ok":
                 res = alt
-        if len(moving) and np.min(np.hypot(moving[:, 0] - x, moving[:, 1] - y)) <= self.dwa.reach + 1.0:
+        if len(moving) and np.min(np.hypot(moving[:, 0, 0] - x, moving[:, 0, 1] - y)) <= self.dwa.reach + 1.0:
             # waiting for a moving obstacle to pass is not being stuck: the watchdog starts afresh
             self._t_progress = self.t
             self._t_no_traj = None

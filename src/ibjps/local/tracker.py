@@ -6,12 +6,20 @@ smoothed displacement of its centroid. A track counts as moving once its speed h
 ``min_speed`` for ``confirm`` scans. Centroids of partly seen obstacles jitter, so the speed threshold and
 the smoothing keep parked obstacles from being predicted to drive off; a false "moving" only makes the
 robot more careful, since the obstacle's cells stay blocked in the local map as well.
+
+Prediction (:func:`predict`). Obstacles that cross a robot's path often shuttle along a line and turn back
+at its ends -- and constant velocity is most wrong exactly there: the robot crosses behind an obstacle that
+is moving away, and the obstacle turns and comes back. So a track keeps its recent centroids and the points
+where it was seen turning back along its line of motion, and its position ``t`` seconds ahead is predicted as
+an interval of its line (a capsule): at constant speed to a known turning point, back from there; where no
+turning point is known ahead, the obstacle may turn back at any moment, so the interval reaches back as far
+as it reaches forward (bounded by a known turning point behind). The radius grows with the time ahead.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -27,6 +35,22 @@ class Track:
     moving_count: int = 0
     #: last time the track was confirmed moving (a reversing obstacle slows through zero: keep it moving)
     moving_t: float = -1e9
+    #: recent centroids and speeds (t, x, y, speed), oldest first
+    history: list = field(default_factory=list, repr=False)
+    #: unit vector of the line it moves along (sign kept from the first motion), or None before any motion
+    axis: tuple | None = None
+    #: the way it runs along ``axis`` (+1, -1; 0 before any motion), and the farthest point of that run
+    direction: int = 0
+    extreme: tuple = (0.0, 0.0)
+    #: ``axis`` is the long side of the recent centroids (else only a guess from the velocity)
+    line_known: bool = False
+    #: points (x, y) where it was seen turning back along its line, most recent last
+    turns: list = field(default_factory=list, repr=False)
+    #: the typical (median) fitted speed of the last few seconds (the speed it turns back with), m/s
+    peak_speed: float = 0.0
+    #: velocity fitted to the centroids of the last ``fit_s`` seconds (less jumpy than vx, vy), m/s
+    fit_vx: float = 0.0
+    fit_vy: float = 0.0
 
     @property
     def speed(self) -> float:
@@ -48,6 +72,13 @@ def cluster_points(xy: np.ndarray, link_m: float) -> list[np.ndarray]:
 
 class ObstacleTracker:
     """Tracks of obstacles seen in successive scans (world metres, seconds)."""
+
+    #: seconds of centroids a track keeps; the window of the peak speed; how far back from the end of its run
+    #: an obstacle must come for a turn to count (m); at most this many turning points per track
+    history_s, peak_s, turn_back_m, max_turns = 4.0, 3.0, 0.4, 4
+    #: seconds of centroids the fitted velocity uses; the spread (standard deviation, m) of the centroids
+    #: along their principal direction from which that direction is taken for the line of motion
+    fit_s, line_spread_m = 0.5, 0.2
 
     def __init__(self, link_m: float = 0.5, max_speed: float = 3.0, min_speed: float = 0.15, confirm: int = 3,
                  smoothing: float = 0.5, max_age_s: float = 0.5, margin_m: float = 0.2):
@@ -75,28 +106,189 @@ class ObstacleTracker:
                 if d <= gate and d < best_d:
                     best, best_d = k, d
             if best is None:
-                new.append(Track(cx, cy, 0.0, 0.0, radius, t))
+                new.append(Track(cx, cy, 0.0, 0.0, radius, t, history=[(t, cx, cy, 0.0)]))
                 continue
             used.add(best)
             tr = old[best]
             dt = t - tr.t
             if dt <= 0:
-                new.append(Track(cx, cy, tr.vx, tr.vy, radius, t, tr.moving_count))
+                new.append(Track(cx, cy, tr.vx, tr.vy, radius, t, tr.moving_count, tr.moving_t, tr.history,
+                                 tr.axis, tr.direction, tr.extreme, tr.line_known, tr.turns, tr.peak_speed, tr.fit_vx,
+                                 tr.fit_vy))
                 continue
             a = self.smoothing
             vx = a * (cx - tr.x) / dt + (1 - a) * tr.vx
             vy = a * (cy - tr.y) / dt + (1 - a) * tr.vy
             count = tr.moving_count + 1 if math.hypot(vx, vy) > self.min_speed else 0
             moving_t = t if count >= self.confirm else tr.moving_t
-            new.append(Track(cx, cy, vx, vy, max(radius, 0.8 * tr.radius), t, count, moving_t))
+            history = [h for h in tr.history if t - h[0] <= self.history_s] + [(t, cx, cy, 0.0)]
+            fvx, fvy = _fit_velocity(history, t, self.fit_s)
+            history[-1] = (t, cx, cy, math.hypot(fvx, fvy))
+            nt = Track(cx, cy, vx, vy, max(radius, 0.8 * tr.radius), t, count, moving_t, history,
+                       tr.axis, tr.direction, tr.extreme, tr.line_known, tr.turns, tr.peak_speed, fvx, fvy)
+            self._learn_line(nt, t)
+            new.append(nt)
         self.tracks = new
         return new
 
+    def _learn_line(self, tr: Track, t: float) -> None:
+        """Update the track's peak speed and line of motion, and record a turning point once it has come
+        back ``turn_back_m`` from the farthest point of its last run along the line. Judged on positions with
+        that hysteresis, not on the sign of the velocity: a centroid jumps when the faces the laser sees
+        change, and a jump backwards would look like a turn."""
+        speed = tr.speed
+        # the median, not the maximum: a centroid that jumps as the lit faces change fakes short bursts
+        tr.peak_speed = float(np.median([h[3] for h in tr.history if t - h[0] <= self.peak_s]))
+        confirmed = speed > self.min_speed and tr.moving_count >= self.confirm
+        if tr.axis is None:
+            if confirmed:
+                tr.axis, tr.direction, tr.extreme = (tr.vx / speed, tr.vy / speed), 1, (tr.x, tr.y)
+            return
+        ax, ay = tr.axis
+        # the line: the principal direction of the recent centroids once they spread along it (a centroid
+        # jumps sideways when the faces the laser sees change; over metres of travel that averages out)
+        xy = np.array([h[1:3] for h in tr.history])
+        if len(xy) >= 5:
+            evals, evecs = np.linalg.eigh(np.cov(xy.T))
+            # trusted only when the cloud is clearly elongated: then its long side is the line
+            tr.line_known = bool(evals[1] >= self.line_spread_m ** 2 and evals[1] >= 4.0 * evals[0])
+            if tr.line_known:
+                nx, ny = float(evecs[0, 1]), float(evecs[1, 1])
+                if nx * ax + ny * ay < 0:
+                    nx, ny = -nx, -ny
+                ax, ay = tr.axis = (nx, ny)
+        ahead = tr.direction * ((tr.x - tr.extreme[0]) * ax + (tr.y - tr.extreme[1]) * ay)
+        if ahead > 0:
+            tr.extreme = (tr.x, tr.y)
+        elif ahead < -self.turn_back_m:
+            if tr.line_known:  # on a guessed line a "turn" may be the guess's error
+                turns = [q for q in tr.turns if math.hypot(q[0] - tr.extreme[0], q[1] - tr.extreme[1]) > self.link_m]
+                tr.turns = (turns + [tr.extreme])[-self.max_turns:]
+            tr.direction, tr.extreme = -tr.direction, (tr.x, tr.y)
+
+    def moving_tracks(self, hold_s: float = 1.5) -> list[Track]:
+        """The tracks confirmed moving within the last ``hold_s`` seconds."""
+        return [tr for tr in self.tracks if tr.moving_count >= self.confirm or tr.t - tr.moving_t <= hold_s]
+
     def moving(self, hold_s: float = 1.5) -> np.ndarray:
         """(K, 5) ``[x, y, vx, vy, radius]`` of the tracks confirmed moving within the last ``hold_s``."""
-        rows = [[tr.x, tr.y, tr.vx, tr.vy, tr.radius] for tr in self.tracks
-                if tr.moving_count >= self.confirm or tr.t - tr.moving_t <= hold_s]
+        rows = [[tr.x, tr.y, tr.vx, tr.vy, tr.radius] for tr in self.moving_tracks(hold_s)]
         return np.array(rows, dtype=float).reshape(-1, 5)
 
     def reset(self) -> None:
         self.tracks = []
+
+
+def _fit_velocity(history, t: float, window: float) -> tuple[float, float]:
+    """Least-squares velocity of the centroids (t, x, y, _) of the last ``window`` seconds."""
+    h = np.array([row[:3] for row in history if t - row[0] <= window + 1e-9])
+    if len(h) < 3:
+        return 0.0, 0.0
+    tt = h[:, 0] - h[:, 0].mean()
+    den = float(np.dot(tt, tt))
+    if den <= 0:
+        return 0.0, 0.0
+    return float(np.dot(tt, h[:, 1] - h[:, 1].mean()) / den), float(np.dot(tt, h[:, 2] - h[:, 2].mean()) / den)
+
+
+#: the span of the last centroids that tell a turn before the fitted velocity does, s
+RECENT_S = 0.15
+
+#: the prediction allows for an obstacle this much slower than its recent top speed
+SPEED_TOLERANCE = 0.75
+
+#: how far a turning point may lie beside a track's line and still bound it (m), and how much farther than
+#: the recorded point (a centroid) the obstacle may go before it turns (m)
+TURN_LATERAL_M, TURN_MARGIN_M = 1.0, 0.3
+
+
+def _interval(L: float, ahead: float, behind: float) -> tuple[float, float]:
+    """Where along its line (0 = now, + = its direction) an obstacle that has covered the distance ``L`` may
+    be, given known turning points ``ahead`` and ``behind`` (distances, inf when unknown)."""
+    if math.isinf(ahead):  # it may turn back at any moment, but not beyond a known turning point behind
+        return max(-L, -behind), L
+    if L <= ahead:
+        return L, L
+    if math.isinf(behind):  # turned at the known point, and may turn again anywhere on the way back
+        return ahead - (L - ahead), ahead
+    u = (L - ahead) % (2 * (ahead + behind))  # shuttling between the two known points
+    pos = ahead - u if u <= ahead + behind else -behind + (u - ahead - behind)
+    return pos, pos
+
+
+def _turn_range(L_lo: float, L_hi: float, ahead: float, behind: float) -> tuple[float, float]:
+    """The union of :func:`_interval` over covered distances from ``L_lo`` to ``L_hi`` (its speed is not
+    exactly known) and over turning points anywhere within ``TURN_MARGIN_M`` of the recorded ones (a
+    recorded point is a centroid, which jumps when the faces the laser sees change): the ends, and every
+    turn reached in between, for the nearest, middle and farthest turning points."""
+    def spread(d):
+        return [d] if math.isinf(d) else [max(0.0, d - 2 * TURN_MARGIN_M), max(0.0, d - TURN_MARGIN_M), d]
+
+    lo, hi = math.inf, -math.inf
+    for A in spread(ahead):
+        for B in spread(behind):
+            cands = [L_lo, L_hi]
+            if not math.isinf(A):  # it turns at L = A, then (both points known) every A + B after
+                step = math.inf if math.isinf(B) else max(A + B, 1e-3)
+                L = A
+                while L <= L_hi and len(cands) < 64:
+                    if L >= L_lo:
+                        cands.append(L)
+                    L += step
+            for L in cands:
+                e = _interval(L, A, B)
+                lo, hi = min(lo, e[0]), max(hi, e[1])
+    return lo, hi
+
+
+def predict(tracks, times, growth: float) -> np.ndarray:
+    """(K, len(times), 6) capsules ``[ax, ay, bx, by, radius, speed]``: where each track may be at each of
+    ``times`` (s from now) -- within ``radius`` of the segment a-b -- and the speed bound of its points
+    (see the module doc). ``growth`` x speed per second is added to the radius (it may also turn aside)."""
+    times = np.asarray(times, dtype=float).reshape(-1)
+    out = np.zeros((len(tracks), len(times), 6))
+    for k, tr in enumerate(tracks):
+        axis = tr.axis if tr.line_known else None
+        if axis is not None:  # along its line: the fitted velocity's sideways part is jitter
+            a = tr.fit_vx * axis[0] + tr.fit_vy * axis[1]
+            fit_vx, fit_vy = a * axis[0], a * axis[1]
+        else:
+            fit_vx, fit_vy = tr.fit_vx, tr.fit_vy
+        speed = math.hypot(fit_vx, fit_vy)
+        s = max(speed, tr.peak_speed)
+        # slow against its recent speed, or its last few centroids moving against the fitted velocity (which
+        # lags at a turn): turning back or stopping, so it may go either way along its line
+        either_way = speed <= 1e-9 or speed < 0.5 * s
+        if not either_way:
+            old = next((h for h in tr.history if tr.t - h[0] <= RECENT_S + 1e-9), None)
+            either_way = old is not None and (tr.x - old[1]) * fit_vx + (tr.y - old[2]) * fit_vy < 0
+        if either_way and axis is not None:
+            d = tr.direction or 1  # u along its line, the way of its last run
+            ux, uy = d * axis[0], d * axis[1]
+        elif speed > 1e-9:
+            ux, uy = fit_vx / speed, fit_vy / speed
+        else:
+            ux, uy = 1.0, 0.0
+        # the turning points on its line bound it: each on the side of the recent centroids' mean it lies on
+        # (judged from the mean, not from where it is now: at a turning point the two sides are ambiguous);
+        # it goes at most TURN_MARGIN_M beyond one. Distances along u from where it is now.
+        mx = sum(h[1] for h in tr.history) / len(tr.history)
+        my = sum(h[2] for h in tr.history) / len(tr.history)
+        ahead = behind = math.inf
+        for qx, qy in tr.turns:
+            if abs((qx - tr.x) * uy - (qy - tr.y) * ux) > TURN_LATERAL_M:
+                continue
+            along = (qx - tr.x) * ux + (qy - tr.y) * uy
+            if (qx - mx) * ux + (qy - my) * uy > 0:
+                ahead = min(ahead, max(0.0, along + TURN_MARGIN_M))
+            else:
+                behind = min(behind, max(0.0, TURN_MARGIN_M - along))
+        for i, t in enumerate(times):
+            L = s * t
+            if either_way:
+                lo, hi = -min(L, behind), min(L, ahead)
+            else:
+                lo, hi = _turn_range(SPEED_TOLERANCE * L, L, ahead, behind)
+            out[k, i] = (tr.x + lo * ux, tr.y + lo * uy, tr.x + hi * ux, tr.y + hi * uy,
+                         tr.radius + growth * s * t, s)
+    return out

@@ -1,0 +1,109 @@
+"""The tracker of moving obstacles: turning points are learned, and the prediction covers where a shuttling
+obstacle really goes -- including where it turns back, which constant velocity gets wrong."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from ibjps.local.tracker import ObstacleTracker, _interval, predict
+from ibjps.sim.world import MovingObstacle
+
+SENSOR = (0.0, -6.0)  # where the faces are seen from
+DT = 0.05  # scan period, s
+
+
+def faces(ob: MovingObstacle, t: float, step: float = 0.05) -> np.ndarray:
+    """Points on the faces of the obstacle's square that face the sensor (what a laser would return)."""
+    cx, cy = ob.position(t)
+    h = ob.half_size_m
+    u = np.arange(-h, h + 1e-9, step)
+    pts = []
+    if SENSOR[1] < cy - h:
+        pts.append(np.stack([cx + u, np.full_like(u, cy - h)], 1))
+    if SENSOR[1] > cy + h:
+        pts.append(np.stack([cx + u, np.full_like(u, cy + h)], 1))
+    if SENSOR[0] < cx - h:
+        pts.append(np.stack([np.full_like(u, cx - h), cy + u], 1))
+    if SENSOR[0] > cx + h:
+        pts.append(np.stack([np.full_like(u, cx + h), cy + u], 1))
+    return np.concatenate(pts)
+
+
+def watch(ob: MovingObstacle, until: float) -> ObstacleTracker:
+    tracker = ObstacleTracker()
+    for k in range(int(round(until / DT)) + 1):
+        tracker.update(faces(ob, k * DT), k * DT)
+    return tracker
+
+
+def segment_distance(p, a, b) -> float:
+    p, a, b = (np.asarray(v, float) for v in (p, a, b))
+    e = b - a
+    u = 0.0 if not e.any() else min(1.0, max(0.0, float(np.dot(p - a, e) / np.dot(e, e))))
+    return float(np.hypot(*(p - a - u * e)))
+
+
+def test_the_interval_along_the_line():
+    inf = math.inf
+    assert _interval(1.0, inf, inf) == (-1.0, 1.0)  # may turn back at any moment
+    assert _interval(1.0, inf, 0.4) == (-0.4, 1.0)  # ... but not beyond a known turning point behind
+    assert _interval(0.5, 2.0, inf) == (0.5, 0.5)  # heading for a known turning point
+    assert _interval(3.0, 2.0, inf) == (1.0, 2.0)  # turned there, and may turn again on the way back
+    assert _interval(3.0, 2.0, 1.0) == (1.0, 1.0)  # shuttling between two known points
+    assert _interval(5.5, 2.0, 1.0) == pytest.approx((-0.5, -0.5))  # 2 ahead, 3 back to -1, 0.5 forward again
+
+
+def test_turning_points_are_learned_at_both_ends():
+    ob = MovingObstacle((-2.0, 0.0), (2.0, 0.0), 1.0, 0.3)
+    tracker = watch(ob, 13.0)  # more than a cycle (8 s)
+    (tr,) = tracker.tracks
+    xs = sorted(q[0] for q in tr.turns)
+    assert len(xs) == 2
+    assert xs[0] == pytest.approx(-2.0, abs=0.25) and xs[1] == pytest.approx(2.0, abs=0.25)
+    assert abs(tr.axis[0]) == pytest.approx(1.0, abs=0.02)
+
+
+def test_before_a_turning_point_is_known_the_prediction_reaches_back():
+    ob = MovingObstacle((-3.0, 0.0), (3.0, 0.0), 1.0, 0.3)
+    tr = watch(ob, 2.0).tracks[0]  # moving +x, no turn seen yet
+    assert not tr.turns
+    cap = predict([tr], [1.0], 0.0)[0, 0]
+    assert cap[0] == pytest.approx(tr.x - 1.0 * cap[5], abs=1e-9) and cap[2] == pytest.approx(tr.x + cap[5], abs=1e-9)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.floats(1.5, 4.0), st.floats(0.3, 1.5), st.floats(0.2, 0.35), st.floats(0.0, 1.0),
+       st.floats(0.0, math.pi))
+def test_the_prediction_covers_a_shuttling_obstacle(length, speed, half, when, angle):
+    a = (-0.5 * length * math.cos(angle), -0.5 * length * math.sin(angle))
+    b = (-a[0], -a[1])
+    ob = MovingObstacle(a, b, speed, half)
+    cycle = 2 * length / speed
+    t0 = 1.3 * cycle + when * cycle  # both ends seen, then anywhere in a cycle (turns included)
+    tracker = watch(ob, t0)
+    (tr,) = tracker.tracks
+    times = np.arange(1, 41) * DT  # the DWA's 2 s horizon
+    cap = predict([tr], times, 0.15)[0]
+    for k, t in enumerate(times):
+        # the tracker sees the lit faces only: what it predicts is where it will see them, the centroid of
+        # the visible faces then (the radius stands for the body around it)
+        seen = faces(ob, t0 + t).mean(axis=0)
+        d = segment_distance(seen, cap[k, :2], cap[k, 2:4])
+        assert d <= cap[k, 4], (t, d, cap[k])
+
+
+def test_constant_velocity_misses_the_turn_that_the_prediction_covers():
+    # a check that the coverage test above can fail: just before the obstacle turns at B, straight-line
+    # extrapolation puts it past B, far from where it really is
+    ob = MovingObstacle((-2.0, 0.0), (2.0, 0.0), 1.2, 0.3)
+    t0 = 2 * 4.0 / 1.2 + 3.3 / 1.2  # second pass, 0.7 m before B
+    tr = watch(ob, t0).tracks[0]
+    t = 1.5
+    truth = faces(ob, t0 + t).mean(axis=0)
+    cv = np.array([tr.x + tr.vx * t, tr.y + tr.vy * t])
+    assert np.hypot(*(cv - truth)) > 1.0
+    cap = predict([tr], [t], 0.15)[0, 0]
+    assert segment_distance(truth, cap[:2], cap[2:4]) <= cap[4]
