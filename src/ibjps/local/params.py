@@ -49,9 +49,10 @@ class DWAParams:
     tau: float = 1.0
     #: clearance beyond which an obstacle no longer costs anything (the Occ term), metres.
     occ_range: float = 0.5
-    #: how far a tracked moving obstacle may stray from its constant-velocity prediction, as a fraction of its
-    #: speed per second of prediction (it may turn or reverse); its predicted radius grows by that much.
-    moving_uncertainty: float = 0.5
+    #: how far a tracked moving obstacle may stray sideways from its line of motion, as a fraction of its speed
+    #: per second of prediction (it may turn aside); its predicted radius grows by that much. Turning back
+    #: along the line is predicted separately (see ``ibjps.local.tracker.predict``).
+    moving_uncertainty: float = 0.15
     #: gap the robot keeps from every obstacle on top of its radius, metres: a trajectory coming closer is
     #: discarded (and the global path is pruned with radius + margin, up to half a cell).
     safety_margin: float = 0.05
