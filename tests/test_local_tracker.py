@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ibjps.local.tracker import ObstacleTracker, _interval, predict
+from ibjps.local.tracker import ObstacleTracker, _interval, _turn_range, predict
 from ibjps.sim.world import MovingObstacle
 
 SENSOR = (0.0, -6.0)  # where the faces are seen from
@@ -54,6 +54,9 @@ def test_the_interval_along_the_line():
     assert _interval(3.0, 2.0, inf) == (1.0, 2.0)  # turned there, and may turn again on the way back
     assert _interval(3.0, 2.0, 1.0) == (1.0, 1.0)  # shuttling between two known points
     assert _interval(5.5, 2.0, 1.0) == pytest.approx((-0.5, -0.5))  # 2 ahead, 3 back to -1, 0.5 forward again
+    assert _interval(1.0, 0.0, 0.0) == (0.0, 0.0)  # both points where it is (a degenerate line)
+    lo, hi = _turn_range(0.5, 1.0, 0.1, 0.1)  # a short line: it stays between its two turning points
+    assert -0.1 - 1e-12 <= lo <= hi <= 0.1 + 1e-12
 
 
 def test_turning_points_are_learned_at_both_ends():
@@ -107,3 +110,20 @@ def test_constant_velocity_misses_the_turn_that_the_prediction_covers():
     assert np.hypot(*(cv - truth)) > 1.0
     cap = predict([tr], [t], 0.15)[0, 0]
     assert segment_distance(truth, cap[:2], cap[2:4]) <= cap[4]
+
+
+def test_a_track_lost_and_seen_again_on_its_line_keeps_what_it_learnt():
+    ob = MovingObstacle((-2.0, 0.0), (2.0, 0.0), 1.0, 0.3)
+    tracker = watch(ob, 13.0)
+    t = 13.0
+    for _ in range(20):  # hidden for a second
+        t += DT
+        tracker.update(np.empty((0, 2)), t)
+    assert not tracker.tracks and len(tracker.lost) == 1
+    t += DT
+    (tr,) = tracker.update(faces(ob, t), t)
+    assert len(tr.turns) == 2 and tr.line_known
+    ((ax, ay, bx, by, r),) = tracker.lanes()
+    assert sorted([ax, bx]) == pytest.approx([-2.3, 2.3], abs=0.3) and abs(ay) < 0.5 and abs(by) < 0.5
+    tracker.reset()
+    assert not tracker.lanes()

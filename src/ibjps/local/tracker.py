@@ -76,6 +76,8 @@ class ObstacleTracker:
     #: seconds of centroids a track keeps; the window of the peak speed; how far back from the end of its run
     #: an obstacle must come for a turn to count (m); at most this many turning points per track
     history_s, peak_s, turn_back_m, max_turns = 4.0, 3.0, 0.4, 4
+    #: seconds a lost track's line and turning points are remembered
+    memory_s = 15.0
     #: seconds of centroids the fitted velocity uses; the spread (standard deviation, m) of the centroids
     #: along their principal direction from which that direction is taken for the line of motion
     fit_s, line_spread_m = 0.5, 0.2
@@ -85,6 +87,9 @@ class ObstacleTracker:
         self.link_m, self.max_speed, self.min_speed, self.margin_m = link_m, max_speed, min_speed, margin_m
         self.confirm, self.smoothing, self.max_age_s = confirm, smoothing, max_age_s
         self.tracks: list[Track] = []
+        #: tracks with a known line that were lost (occluded, out of range) within ``memory_s``: a new track
+        #: on their line takes over what they learnt
+        self.lost: list[Track] = []
 
     def update(self, points_xy, t: float) -> list[Track]:
         """Feed the obstacle points of one scan taken at time ``t``; returns the current tracks."""
@@ -106,7 +111,7 @@ class ObstacleTracker:
                 if d <= gate and d < best_d:
                     best, best_d = k, d
             if best is None:
-                new.append(Track(cx, cy, 0.0, 0.0, radius, t, history=[(t, cx, cy, 0.0)]))
+                new.append(self._revive(Track(cx, cy, 0.0, 0.0, radius, t, history=[(t, cx, cy, 0.0)])))
                 continue
             used.add(best)
             tr = old[best]
@@ -128,8 +133,43 @@ class ObstacleTracker:
                        tr.axis, tr.direction, tr.extreme, tr.line_known, tr.turns, tr.peak_speed, fvx, fvy)
             self._learn_line(nt, t)
             new.append(nt)
+        gone = [tr for k, tr in enumerate(old) if k not in used and tr.line_known]
+        gone += [tr for tr in self.tracks if t - tr.t > self.max_age_s and tr.line_known]
+        self.lost = [tr for tr in self.lost + gone if t - tr.t <= self.memory_s]
         self.tracks = new
         return new
+
+    def _revive(self, tr: Track) -> Track:
+        """A new track on the line of a recently lost one (within TURN_LATERAL_M of it, and within its
+        turning points give or take a metre) takes over its line and turning points."""
+        for k, old in enumerate(self.lost):
+            ax, ay = old.axis
+            if abs((tr.x - old.x) * ay - (tr.y - old.y) * ax) > TURN_LATERAL_M:
+                continue
+            along = [(q[0] - tr.x) * ax + (q[1] - tr.y) * ay for q in old.turns] or [0.0]
+            if min(along) > 1.0 or max(along) < -1.0:
+                continue
+            tr.axis, tr.line_known, tr.turns = old.axis, True, list(old.turns)
+            tr.direction, tr.extreme = 0, (tr.x, tr.y)
+            del self.lost[k]
+            break
+        return tr
+
+    def lanes(self) -> list[tuple[float, float, float, float, float]]:
+        """``(ax, ay, bx, by, radius)`` of every line an obstacle has been seen shuttling along (two turning
+        points known), lost tracks included: the obstacle may be anywhere on the segment a-b."""
+        out = []
+        for tr in self.tracks + self.lost:
+            if not tr.line_known or len(tr.turns) < 2:
+                continue
+            ax, ay = tr.axis
+            along = [((q[0] - tr.x) * ax + (q[1] - tr.y) * ay, q) for q in tr.turns]
+            lo, hi = min(along)[0], max(along)[0]
+            if hi - lo < 0.5:
+                continue
+            out.append((tr.x + (lo - TURN_MARGIN_M) * ax, tr.y + (lo - TURN_MARGIN_M) * ay,
+                        tr.x + (hi + TURN_MARGIN_M) * ax, tr.y + (hi + TURN_MARGIN_M) * ay, tr.radius))
+        return out
 
     def _learn_line(self, tr: Track, t: float) -> None:
         """Update the track's peak speed and line of motion, and record a turning point once it has come
@@ -150,13 +190,18 @@ class ObstacleTracker:
         xy = np.array([h[1:3] for h in tr.history])
         if len(xy) >= 5:
             evals, evecs = np.linalg.eigh(np.cov(xy.T))
-            # trusted only when the cloud is clearly elongated: then its long side is the line
-            tr.line_known = bool(evals[1] >= self.line_spread_m ** 2 and evals[1] >= 4.0 * evals[0])
-            if tr.line_known:
+            # trusted only when the cloud is clearly elongated: then its long side is the line (kept while the
+            # obstacle lingers near one end)
+            if evals[1] >= self.line_spread_m ** 2 and evals[1] >= 4.0 * evals[0]:
+                tr.line_known = True
                 nx, ny = float(evecs[0, 1]), float(evecs[1, 1])
                 if nx * ax + ny * ay < 0:
                     nx, ny = -nx, -ny
                 ax, ay = tr.axis = (nx, ny)
+        if tr.direction == 0:  # a revived track: its way along the line is not known yet
+            if not confirmed:
+                return
+            tr.direction, tr.extreme = (1 if tr.vx * ax + tr.vy * ay > 0 else -1), (tr.x, tr.y)
         ahead = tr.direction * ((tr.x - tr.extreme[0]) * ax + (tr.y - tr.extreme[1]) * ay)
         if ahead > 0:
             tr.extreme = (tr.x, tr.y)
@@ -177,6 +222,7 @@ class ObstacleTracker:
 
     def reset(self) -> None:
         self.tracks = []
+        self.lost = []
 
 
 def _fit_velocity(history, t: float, window: float) -> tuple[float, float]:
@@ -211,6 +257,8 @@ def _interval(L: float, ahead: float, behind: float) -> tuple[float, float]:
         return L, L
     if math.isinf(behind):  # turned at the known point, and may turn again anywhere on the way back
         return ahead - (L - ahead), ahead
+    if ahead + behind <= 0.0:  # both turning points where it is: it stays there
+        return 0.0, 0.0
     u = (L - ahead) % (2 * (ahead + behind))  # shuttling between the two known points
     pos = ahead - u if u <= ahead + behind else -behind + (u - ahead - behind)
     return pos, pos
