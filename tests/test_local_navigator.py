@@ -83,3 +83,49 @@ def test_bad_poses_and_goals_are_answered_not_raised():
     assert nav.set_goal((3.5, 3.5), (1.5, 1.5, 0.0))
     cmd = nav.step((float("nan"), 1.5, 0.0), (0.4, 0.0))
     assert math.isfinite(cmd.v) and cmd.v < 0.4 and "not finite" in cmd.reason
+
+
+def _corridor_and_a_way_round():
+    """0.5 m cells: a 2 m corridor (y 7.5-9.5 m, x 8-18 m) between two blocks, 1 m bands along the map's
+    edges as the long way round."""
+    b = np.zeros((32, 60), bool)
+    b[2:13, 16:36] = True
+    b[17:30, 16:36] = True
+    return ibjps.GridMap(b, resolution=0.5)
+
+
+def _in_corridor(xy):
+    return (xy[:, 0] > 8.0) & (xy[:, 0] < 18.0) & (xy[:, 1] > 7.5) & (xy[:, 1] < 9.5)
+
+
+def test_after_waiting_for_a_shuttling_obstacle_the_robot_plans_around_its_line():
+    from ibjps.local import DWAParams
+    from ibjps.sim.world import MovingObstacle
+    from test_local_tracker import DT, faces
+
+    grid = _corridor_and_a_way_round()
+    ob = MovingObstacle((8.6, 8.5), (17.4, 8.5), 1.0, 0.3)  # along the corridor, never leaving it
+    for timeout, plans_round in ((8.0, True), (0.0, False)):
+        nav = Navigator(grid, params=DWAParams(moving_wait_timeout=timeout))
+        pose = (3.0, 8.5, 0.0)
+        assert nav.set_goal((27.0, 8.5), pose)
+        assert _in_corridor(nav.global_path_xy).any()  # the short way first
+        for k in range(int(20.0 / DT)):  # the tracker watches it shuttle (both ends seen)
+            nav.tracker.update(faces(ob, k * DT), k * DT)
+        assert len(nav.tracker.lanes()) == 1
+        remaining = float(nav.path.s[-1])
+        nav.t = 20.0
+        assert not nav._wait_for_moving(pose, True, remaining)  # the wait starts
+        nav.t = 20.0 + 0.5 * timeout
+        assert not nav._wait_for_moving(pose, True, remaining)  # not long enough
+        nav.t = 20.0 + timeout + 0.1
+        assert nav._wait_for_moving(pose, True, remaining) == plans_round
+        assert _in_corridor(nav.global_path_xy).any() != plans_round
+    # progress while waiting restarts the timer: no replan
+    nav = Navigator(grid, params=DWAParams(moving_wait_timeout=8.0))
+    assert nav.set_goal((27.0, 8.5), pose)
+    for k in range(int(20.0 / DT)):
+        nav.tracker.update(faces(ob, k * DT), k * DT)
+    for k in range(20):
+        nav.t = 20.0 + k
+        assert not nav._wait_for_moving(pose, True, remaining - k)

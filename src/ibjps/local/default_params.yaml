@@ -82,6 +82,9 @@ planner_patience: 5.0
 # least time between two replans triggered by a blocked path, s (a moving obstacle crossing the path would
 # otherwise trigger one per control step).
 replan_min_interval: 1.0
+# how long the robot makes no progress waiting for moving obstacles before it plans around the lines they were
+# seen shuttling along (when there is a way round), s; 0 = never.
+moving_wait_timeout: 8.0
 # how far ahead along the global path a newly sensed obstacle triggers a replan, metres; 0 = all of it.
 replan_check_distance: 0.0
 # global planner for the first plan and every replan (any of ``ibjps.algorithm_names()``).

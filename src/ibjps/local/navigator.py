@@ -146,6 +146,8 @@ class Navigator:
         self._recovery = None  # (name, data) while recovering
         self._recoveries = 0
         self._xy_latched = False
+        self._wait = None  # (t, remaining) when progress along the path last was made near moving obstacles
+        self._avoid_lanes = False  # plans keep off the lines obstacles were seen shuttling along
 
     def set_goal(self, goal_xy, pose, goal_yaw: float | None = None, t: float | None = None) -> bool:
         """Plan to ``goal_xy`` (world metres) from ``pose`` = (x, y, yaw); False (``state = "failed"``, see
@@ -221,6 +223,10 @@ class Navigator:
 
         self._t_last_replan = self.t
         blocked = self.local_map.blocked & ~self._transient()
+        if self._avoid_lanes:
+            lanes = self._lane_cells(pose)
+            if lanes.any() and self._plan_exists(pose, blocked | lanes):
+                blocked = blocked | lanes
         grid = self.grid.replace(blocked=blocked)
         start = self._free_cell_near(pose[0], pose[1], blocked)
         goal = self.grid.world_to_cell(*self.goal)
@@ -294,6 +300,67 @@ class Navigator:
         self._t_replan_failing = None
         self._seen_version = self.local_map.version
         self.reason = ""
+        return True
+
+    def _lane_cells(self, pose) -> np.ndarray:
+        """(H, W) bool: the cells any part of which lies within a shuttling obstacle's radius of its line
+        (:meth:`ObstacleTracker.lanes`), leaving out lines that hold the robot or the goal."""
+        mask = np.zeros(self.local_map.sensed.shape, dtype=bool)
+        res = self.grid.resolution
+        H, W = mask.shape
+        for ax, ay, bx, by, r in self.tracker.lanes():
+            reach = r + res * SQRT1_2  # a cell whose centre is this close may touch the capsule
+            (ga, gb) = self.local_map.to_grid([[ax, ay], [bx, by]])
+            lo = np.floor(np.minimum(ga, gb) - reach / res).astype(int)
+            hi = np.ceil(np.maximum(ga, gb) + reach / res).astype(int)
+            ys, xs = np.mgrid[max(lo[1], 0):min(hi[1], H - 1) + 1, max(lo[0], 0):min(hi[0], W - 1) + 1]
+            if xs.size == 0:
+                continue
+            e = gb - ga
+            L2 = float(e @ e) or 1.0
+            u = np.clip(((xs - ga[0]) * e[0] + (ys - ga[1]) * e[1]) / L2, 0.0, 1.0)
+            near = np.hypot(xs - ga[0] - u * e[0], ys - ga[1] - u * e[1]) * res <= reach
+            lane = np.zeros_like(mask)
+            lane[ys[near], xs[near]] = True
+            here = self.grid.world_to_cell(pose[0], pose[1])
+            goal = self.grid.world_to_cell(*self.goal)
+            if any(0 <= c[0] < W and 0 <= c[1] < H and lane[c[1], c[0]] for c in (here, goal)):
+                continue
+            mask |= lane
+        return mask
+
+    def _plan_exists(self, pose, blocked: np.ndarray) -> bool:
+        """The robot's cell and the goal are connected on ``blocked``. 4-connected components: a diagonal
+        move that cuts no corner needs both cardinal cells beside it free, so these are exactly the
+        planner's components."""
+        from scipy import ndimage
+
+        start = self._free_cell_near(pose[0], pose[1], blocked)
+        goal = self.grid.world_to_cell(*self.goal)
+        if start is None or blocked[goal[1], goal[0]]:
+            return False
+        labels, _ = ndimage.label(~blocked)
+        return labels[start[1], start[0]] == labels[goal[1], goal[0]]
+
+    def _wait_for_moving(self, pose, moving_near: bool, remaining: float) -> bool:
+        """Track progress while moving obstacles are near; after ``moving_wait_timeout`` without half a metre
+        of progress, plan around the lines they shuttle along (once per goal). True when it re-planned."""
+        if not moving_near or self.params.moving_wait_timeout <= 0:
+            self._wait = None
+            return False
+        if self._wait is None or remaining < self._wait[1] - 0.5:
+            self._wait = (self.t, remaining)
+            return False
+        if self._avoid_lanes or self.t - self._wait[0] < self.params.moving_wait_timeout:
+            return False
+        self._avoid_lanes = True  # from now on every plan keeps off them where it can
+        self._wait = (self.t, remaining)
+        lanes = self._lane_cells(pose)
+        if not lanes.any() or not self._plan_exists(pose, (self.local_map.blocked & ~self._transient()) | lanes):
+            return False
+        if not self._replan(pose):
+            return False
+        self._wait = None
         return True
 
     #: a sensed cell seen free this recently (seconds) can hold a moving obstacle
@@ -489,7 +556,9 @@ class Navigator:
                                         exclude=exclude)
             if alt.status == "ok":
                 res = alt
-        if len(moving) and np.min(np.hypot(moving[:, 0, 0] - x, moving[:, 0, 1] - y)) <= self.dwa.reach + 1.0:
+        moving_near = bool(len(moving)) and np.min(np.hypot(moving[:, 0, 0] - x, moving[:, 0, 1] - y)) <= (
+            self.dwa.reach + 1.0)
+        if moving_near:
             # waiting for a moving obstacle to pass is not being stuck: the watchdog starts afresh
             self._t_progress = self.t
             self._t_no_traj = None
@@ -504,6 +573,8 @@ class Navigator:
         if remaining < self._remaining_at_plan - 1.0:
             self._recoveries = 0
             self._remaining_at_plan = remaining
+        if self._wait_for_moving(pose, moving_near, remaining):
+            replanned = True  # the next step follows the way round
         if res.status == "no_trajectory":
             self._t_no_traj = self.t if self._t_no_traj is None else self._t_no_traj
         else:

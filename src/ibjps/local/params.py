@@ -75,6 +75,9 @@ class DWAParams:
     #: least time between two replans triggered by a blocked path, s (a moving obstacle crossing the path
     #: would otherwise trigger one per control step).
     replan_min_interval: float = 1.0
+    #: how long the robot makes no progress waiting for moving obstacles before it plans around the lines
+    #: they were seen shuttling along (when there is a way round), s; 0 = never.
+    moving_wait_timeout: float = 8.0
     #: how far ahead along the global path a newly sensed obstacle triggers a replan, metres; 0 = all of it.
     replan_check_distance: float = 0.0
     #: global planner for the first plan and every replan (any of ``ibjps.algorithm_names()``).
@@ -108,6 +111,7 @@ class DWAParams:
                 raise ValueError(f"DWA parameter {name} must be at least 2, got {getattr(self, name)!r}")
         for name in ("heading_weight", "goal_weight", "path_weight", "occdist_weight", "tau", "lookahead",
                      "planner_patience", "replan_min_interval", "replan_check_distance", "max_recoveries",
+                     "moving_wait_timeout",
                      "rotate_to_path_angle", "safety_margin", "moving_uncertainty",
                      "conservative_reset_dist"):
             if getattr(self, name) < 0:
