@@ -12,11 +12,14 @@ Per control step (:meth:`Navigator.step`):
 3. the robot's progress along the dense global path is tracked (it only moves forward, so the local goal
    never falls back to a waypoint behind the robot); the local goal is the farthest path point within
    ``lookahead`` that the robot sees;
-4. the DWA chooses (v, w), keeping clear of the predicted moving obstacles;
+4. the DWA chooses (v, w), keeping clear of the moving obstacles as the tracker predicts them (capsules
+   along their lines of motion, see :func:`~ibjps.local.tracker.predict`);
 5. a watchdog turns "no movement for ``oscillation_timeout``" or "no valid trajectory for
    ``controller_patience``" into recovery behaviours (clear far sensed obstacles and replan, rotate in
    place, back off, clear all and replan); after ``max_recoveries`` of them in a row without progress the
-   goal fails. Waiting for a moving obstacle to pass does not count.
+   goal fails. Waiting for a moving obstacle to pass does not count; but after ``moving_wait_timeout``
+   of waiting without progress the path is re-planned around the lines the obstacles were seen shuttling
+   along, when there is a way round.
 
 docs/local-planning.md describes each rule and why it is there.
 """
