@@ -217,19 +217,23 @@ class Navigator:
                         best = (d, (qx, qy))
         return None if best is None else best[1]
 
-    def _replan(self, pose) -> bool:
-        """Plan from the robot's cell to the goal on the static map plus the sensed obstacles."""
+    def _replan(self, pose, around_lanes_only: bool = False) -> bool:
+        """Plan from the robot's cell to the goal on the static map plus the sensed obstacles (keeping off the
+        learnt lanes of moving obstacles once ``_avoid_lanes`` is set, where there is a way round them).
+        ``around_lanes_only``: plan only if there are lanes and a way round them, else return False."""
         from ibjps.path.metrics import dense_cells
         from ibjps.path.smooth import smooth
         from ibjps.planner import Planner
         from ibjps.search.presets import resolve
 
-        self._t_last_replan = self.t
         blocked = self.local_map.blocked & ~self._transient()
         if self._avoid_lanes:
             lanes = self._lane_cells(pose)
             if lanes.any() and self._plan_exists(pose, blocked | lanes):
                 blocked = blocked | lanes
+            elif around_lanes_only:
+                return False
+        self._t_last_replan = self.t
         grid = self.grid.replace(blocked=blocked)
         start = self._free_cell_near(pose[0], pose[1], blocked)
         goal = self.grid.world_to_cell(*self.goal)
@@ -311,6 +315,8 @@ class Navigator:
         mask = np.zeros(self.local_map.sensed.shape, dtype=bool)
         res = self.grid.resolution
         H, W = mask.shape
+        ends = [c for c in (self.grid.world_to_cell(pose[0], pose[1]), self.grid.world_to_cell(*self.goal))
+                if 0 <= c[0] < W and 0 <= c[1] < H]
         for ax, ay, bx, by, r in self.tracker.lanes():
             reach = r + res * SQRT1_2  # a cell whose centre is this close may touch the capsule
             (ga, gb) = self.local_map.to_grid([[ax, ay], [bx, by]])
@@ -325,9 +331,7 @@ class Navigator:
             near = np.hypot(xs - ga[0] - u * e[0], ys - ga[1] - u * e[1]) * res <= reach
             lane = np.zeros_like(mask)
             lane[ys[near], xs[near]] = True
-            here = self.grid.world_to_cell(pose[0], pose[1])
-            goal = self.grid.world_to_cell(*self.goal)
-            if any(0 <= c[0] < W and 0 <= c[1] < H and lane[c[1], c[0]] for c in (here, goal)):
+            if any(lane[c[1], c[0]] for c in ends):
                 continue
             mask |= lane
         return mask
@@ -358,10 +362,7 @@ class Navigator:
             return False
         self._avoid_lanes = True  # from now on every plan keeps off them where it can
         self._wait = (self.t, remaining)
-        lanes = self._lane_cells(pose)
-        if not lanes.any() or not self._plan_exists(pose, (self.local_map.blocked & ~self._transient()) | lanes):
-            return False
-        if not self._replan(pose):
+        if not self._replan(pose, around_lanes_only=True):
             return False
         self._wait = None
         return True
@@ -548,18 +549,18 @@ class Navigator:
             near = np.hypot(cells[:, 1] - g[0], cells[:, 0] - g[1]) <= reach
             exclude = np.zeros_like(transient)
             exclude[cells[near, 0], cells[near, 1]] = True
-        moving = predict(moving, self.dwa.times(), p.moving_uncertainty)
-        res = self.dwa.compute(self.local_map, pose, velocity, local_goal, seg, moving=moving, exclude=exclude)
+        predicted = predict(moving, self.dwa.times(), p.moving_uncertainty)
+        res = self.dwa.compute(self.local_map, pose, velocity, local_goal, seg, moving=predicted, exclude=exclude)
         if (res.status == "ok" and abs(res.v) < 0.02 and abs(res.w) < 0.02 and abs(velocity[0]) < 0.05
                 and math.hypot(local_goal[0] - x, local_goal[1] - y) > p.xy_goal_tolerance):
             # Eq. (8) prefers standing still away from the goal: from rest the window only reaches a crawl,
             # and for a crawl the Path and Occ terms (which only ever charge for moving) outweigh the Goal
             # gain. This step, score with Heading and Goal alone; the collision test is the same.
-            alt = self._unstall.compute(self.local_map, pose, velocity, local_goal, seg, moving=moving,
+            alt = self._unstall.compute(self.local_map, pose, velocity, local_goal, seg, moving=predicted,
                                         exclude=exclude)
             if alt.status == "ok":
                 res = alt
-        moving_near = bool(len(moving)) and np.min(np.hypot(moving[:, 0, 0] - x, moving[:, 0, 1] - y)) <= (
+        moving_near = bool(len(predicted)) and np.min(np.hypot(predicted[:, 0, 0] - x, predicted[:, 0, 1] - y)) <= (
             self.dwa.reach + 1.0)
         if moving_near:
             # waiting for a moving obstacle to pass is not being stuck: the watchdog starts afresh

@@ -19,7 +19,7 @@ as it reaches forward (bounded by a known turning point behind). The radius grow
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -47,7 +47,7 @@ class Track:
     #: points (x, y) where it was seen turning back along its line, most recent last
     turns: list = field(default_factory=list, repr=False)
     #: the typical (median) fitted speed of the last few seconds (the speed it turns back with), m/s
-    peak_speed: float = 0.0
+    typical_speed: float = 0.0
     #: velocity fitted to the centroids of the last ``fit_s`` seconds (less jumpy than vx, vy), m/s
     fit_vx: float = 0.0
     fit_vy: float = 0.0
@@ -73,9 +73,9 @@ def cluster_points(xy: np.ndarray, link_m: float) -> list[np.ndarray]:
 class ObstacleTracker:
     """Tracks of obstacles seen in successive scans (world metres, seconds)."""
 
-    #: seconds of centroids a track keeps; the window of the peak speed; how far back from the end of its run
+    #: seconds of centroids a track keeps; the window of the typical speed; how far back from the end of its run
     #: an obstacle must come for a turn to count (m); at most this many turning points per track
-    history_s, peak_s, turn_back_m, max_turns = 4.0, 3.0, 0.4, 4
+    history_s, typical_s, turn_back_m, max_turns = 4.0, 3.0, 0.4, 4
     #: seconds a lost track's line and turning points are remembered
     memory_s = 15.0
     #: seconds of centroids the fitted velocity uses; the spread (standard deviation, m) of the centroids
@@ -117,9 +117,7 @@ class ObstacleTracker:
             tr = old[best]
             dt = t - tr.t
             if dt <= 0:
-                new.append(Track(cx, cy, tr.vx, tr.vy, radius, t, tr.moving_count, tr.moving_t, tr.history,
-                                 tr.axis, tr.direction, tr.extreme, tr.line_known, tr.turns, tr.peak_speed, tr.fit_vx,
-                                 tr.fit_vy))
+                new.append(replace(tr, x=cx, y=cy, radius=radius, t=t))
                 continue
             a = self.smoothing
             vx = a * (cx - tr.x) / dt + (1 - a) * tr.vx
@@ -129,8 +127,8 @@ class ObstacleTracker:
             history = [h for h in tr.history if t - h[0] <= self.history_s] + [(t, cx, cy, 0.0)]
             fvx, fvy = _fit_velocity(history, t, self.fit_s)
             history[-1] = (t, cx, cy, math.hypot(fvx, fvy))
-            nt = Track(cx, cy, vx, vy, max(radius, 0.8 * tr.radius), t, count, moving_t, history,
-                       tr.axis, tr.direction, tr.extreme, tr.line_known, tr.turns, tr.peak_speed, fvx, fvy)
+            nt = replace(tr, x=cx, y=cy, vx=vx, vy=vy, radius=max(radius, 0.8 * tr.radius), t=t, moving_count=count,
+                         moving_t=moving_t, history=history, fit_vx=fvx, fit_vy=fvy)
             self._learn_line(nt, t)
             new.append(nt)
         gone = [tr for k, tr in enumerate(old) if k not in used and tr.line_known]
@@ -163,8 +161,8 @@ class ObstacleTracker:
             if not tr.line_known or len(tr.turns) < 2:
                 continue
             ax, ay = tr.axis
-            along = [((q[0] - tr.x) * ax + (q[1] - tr.y) * ay, q) for q in tr.turns]
-            lo, hi = min(along)[0], max(along)[0]
+            along = [(q[0] - tr.x) * ax + (q[1] - tr.y) * ay for q in tr.turns]
+            lo, hi = min(along), max(along)
             if hi - lo < 0.5:
                 continue
             out.append((tr.x + (lo - TURN_MARGIN_M) * ax, tr.y + (lo - TURN_MARGIN_M) * ay,
@@ -172,13 +170,13 @@ class ObstacleTracker:
         return out
 
     def _learn_line(self, tr: Track, t: float) -> None:
-        """Update the track's peak speed and line of motion, and record a turning point once it has come
+        """Update the track's typical speed and line of motion, and record a turning point once it has come
         back ``turn_back_m`` from the farthest point of its last run along the line. Judged on positions with
         that hysteresis, not on the sign of the velocity: a centroid jumps when the faces the laser sees
         change, and a jump backwards would look like a turn."""
         speed = tr.speed
         # the median, not the maximum: a centroid that jumps as the lit faces change fakes short bursts
-        tr.peak_speed = float(np.median([h[3] for h in tr.history if t - h[0] <= self.peak_s]))
+        tr.typical_speed = float(np.median([h[3] for h in tr.history if t - h[0] <= self.typical_s]))
         confirmed = speed > self.min_speed and tr.moving_count >= self.confirm
         if tr.axis is None:
             if confirmed:
@@ -303,7 +301,7 @@ def predict(tracks, times, growth: float) -> np.ndarray:
         else:
             fit_vx, fit_vy = tr.fit_vx, tr.fit_vy
         speed = math.hypot(fit_vx, fit_vy)
-        s = max(speed, tr.peak_speed)
+        s = max(speed, tr.typical_speed)
         # slow against its recent speed, or its last few centroids moving against the fitted velocity (which
         # lags at a turn): turning back or stopping, so it may go either way along its line
         either_way = speed <= 1e-9 or speed < 0.5 * s
