@@ -33,17 +33,35 @@ def test_default_step_samples_at_least_1000_trajectories():
     assert len(V) >= 1000
 
 
-def _rollout_clear(blocked, pose, v, w, planner, n=600):
-    """Brute force: the robot's circles along the arc at n points keep their radius from every square."""
+def _twist_at(planner, v, w, vt, wt, t):
+    """The twist of a sample's trajectory at time t: the command during the first roll-out step, then moving
+    towards the target at the acceleration limits, one roll-out step at a time."""
+    p, r = planner.params, planner.robot
+    dt = p.sim_time / p.sim_steps
+    k = min(int(t / dt + 1e-9), p.sim_steps - 1)
+    return (v + float(np.clip(vt - v, -r.acc_lim_x * dt * k, r.acc_lim_x * dt * k)),
+            w + float(np.clip(wt - w, -r.acc_lim_theta * dt * k, r.acc_lim_theta * dt * k)))
+
+
+def _poses(planner, pose, v, w, vt=None, wt=None, n=600):
+    """n + 1 poses along a sample's trajectory (constant twist without a target), integrated finely."""
+    vt = v if vt is None else vt
+    wt = w if wt is None else wt
     dt = planner.params.sim_time / n
-    x, y, th = pose
+    out = [tuple(pose)]
+    for j in range(n):
+        out.append(FourWheelDiffDrive.integrate(out[-1], *_twist_at(planner, v, w, vt, wt, (j + 0.5) * dt), dt))
+    return out
+
+
+def _rollout_clear(blocked, pose, v, w, planner, n=600, vt=None, wt=None):
+    """Brute force: the robot's circles along the trajectory at n points keep their radius from every square."""
     H = blocked.shape[0]
     worst = math.inf
-    for _ in range(n + 1):
+    for x, y, th in _poses(planner, pose, v, w, vt, wt, n):
         for ox, oy, rad in planner.circles:
             px, py = x + math.cos(th) * ox - math.sin(th) * oy, y + math.sin(th) * ox + math.cos(th) * oy
             worst = min(worst, brute_clearance(blocked, px - 0.5, H - py - 0.5) - rad)
-        x, y, th = FourWheelDiffDrive.integrate((x, y, th), v, w, dt)
     return worst
 
 
@@ -67,15 +85,25 @@ def test_a_trajectory_through_an_obstacle_is_never_chosen(seed, footprint):
     goal = rng.uniform(0.5, 13.5, 2)
     res = planner.compute(lm, (x, y, th), (v0, w0), goal, np.array([[x, y], goal]), check_all=True)
     if res.status == "ok":
+        i = res.chosen
+        assert (res.samples_v[i], res.samples_w[i]) == (res.v, res.w)
+        # the trajectory it was chosen for is clear, and so is its constant command (braking on that arc)
+        assert _rollout_clear(blocked, (x, y, th), res.v, res.w, planner,
+                              vt=res.samples_vt[i], wt=res.samples_wt[i]) >= -1e-9
         assert _rollout_clear(blocked, (x, y, th), res.v, res.w, planner) >= -1e-9
-        assert res.valid[np.argmin(res.cost)]
+        assert res.valid[np.argmin(res.cost)] and np.argmin(res.cost) == i
     else:
         assert res.status == "no_trajectory" and not res.valid.any()
         assert abs(res.v) <= abs(v0) and abs(res.w) <= abs(w0)          # braking
         assert res.v * w0 == pytest.approx(res.w * v0, abs=1e-9)         # on the same arc
     # the exact test of every sample agrees with brute force on a few of them
-    for i in rng.choice(len(res.valid), 5, replace=False):
-        clear = _rollout_clear(blocked, (x, y, th), res.samples_v[i], res.samples_w[i], planner, n=300)
+    ramps = np.flatnonzero((res.samples_vt != res.samples_v) | (res.samples_wt != res.samples_w))
+    assert len(ramps) > 0
+    for i in np.concatenate([rng.choice(len(res.valid), 5, replace=False), rng.choice(ramps, 3)]):
+        # a ramp sample is kept when its trajectory and its constant command (for braking) are both clear
+        clear = min(_rollout_clear(blocked, (x, y, th), res.samples_v[i], res.samples_w[i], planner, n=300,
+                                   vt=res.samples_vt[i], wt=res.samples_wt[i]),
+                    _rollout_clear(blocked, (x, y, th), res.samples_v[i], res.samples_w[i], planner, n=300))
         if res.valid[i]:
             assert clear >= -1e-9
         elif clear > 0.02:  # discarded: the exact test saw a collision brute force confirms (or a near miss)
@@ -117,8 +145,9 @@ def test_moving_obstacle_predicted_into_the_way_is_avoided():
     moving = np.array([[4.2, 8.5, 0.0, 1.5, 0.3]])
     res = DWA.compute(lm, (2.0, 10.0, 0.0), (1.5, 0.0), (18.0, 10.0), path, moving=moving)
     assert res.v < free.v or res.w != free.w
-    t = np.linspace(0, DWA.params.sim_time, 200)
-    traj = np.array([FourWheelDiffDrive.integrate((2.0, 10.0, 0.0), res.v, res.w, tt) for tt in t])
+    t = np.linspace(0, DWA.params.sim_time, 201)
+    traj = np.array(_poses(DWA, (2.0, 10.0, 0.0), res.v, res.w, res.samples_vt[res.chosen],
+                           res.samples_wt[res.chosen], n=200))
     ob = moving[0, :2] + moving[0, 2:4] * t[:, None]
     assert np.all(np.hypot(*(traj[:, :2] - ob).T) >= 0.3 + DWA.circles[0, 2] - 1e-9) or res.status == "evade"
 
@@ -151,11 +180,63 @@ def test_a_predicted_capsule_is_kept_clear_of_at_every_step():
     assert res.status == "ok" and 0 < res.n_valid < len(res.valid)
     dt = DWA.params.sim_time / steps
     for k in np.flatnonzero(res.valid):
-        pose = (2.0, 10.0, 0.0)
+        poses = _poses(DWA, (2.0, 10.0, 0.0), res.samples_v[k], res.samples_w[k], res.samples_vt[k],
+                       res.samples_wt[k], n=steps * 20)
         for step in range(steps):
-            pose = FourWheelDiffDrive.integrate(pose, res.samples_v[k], res.samples_w[k], dt)
+            pose = poses[(step + 1) * 20]
             u = min(1.0, max(0.0, (pose[1] - 8.0) / 4.0))
             gap = math.hypot(pose[0] - 3.9, pose[1] - 8.0 - 4.0 * u) - cap[0, step, 4] - DWA.circles[0, 2]
             assert gap >= -1e-9
     with pytest.raises(ValueError, match="predicted moving obstacles"):
         DWA.compute(lm, (2.0, 10.0, 0.0), (1.0, 0.0), (18.0, 10.0), path, moving=np.zeros((1, steps + 1, 6)))
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.floats(-0.2, 1.5), st.floats(-2.0, 2.0))
+def test_ramp_samples_start_in_the_window_and_accelerate_within_the_limits(v0, w0):
+    r, p = DWA.robot, DWA.params
+    V, W, VT, WT = DWA.ramp_samples(v0, w0)
+    v_lo, v_hi, w_lo, w_hi = DWA.window(v0, w0)
+    assert len(V) > 0
+    assert np.all((V >= v_lo - 1e-12) & (V <= v_hi + 1e-12) & (W >= w_lo - 1e-12) & (W <= w_hi + 1e-12))
+    # every ramp goes somewhere the window does not reach, from the window's edge towards it
+    assert np.all((np.abs(VT - v0) > r.acc_lim_x * p.control_period) |
+                  (np.abs(WT - w0) > r.acc_lim_theta * p.control_period))
+    dt = p.sim_time / p.sim_steps
+    for i in range(0, len(V), 7):
+        twists = np.array([_twist_at(DWA, V[i], W[i], VT[i], WT[i], (k + 0.5) * dt) for k in range(p.sim_steps)])
+        assert np.all(np.abs(np.diff(twists[:, 0])) <= r.acc_lim_x * dt + 1e-9)
+        assert np.all(np.abs(np.diff(twists[:, 1])) <= r.acc_lim_theta * dt + 1e-9)
+        assert np.all(r.feasible(twists[:, 0], twists[:, 1]))
+        assert np.allclose(DWA.rollout((0.0, 0.0, 0.0), V[i], W[i], VT[i], WT[i])[-1],
+                           _poses(DWA, (0.0, 0.0, 0.0), V[i], W[i], VT[i], WT[i], n=p.sim_steps)[-1])
+    # without ramp samples the DWA is the classic one: its samples are the window's
+    plain = DWAPlanner(params=DWAParams(ramp_vx_samples=0))
+    assert len(plain.ramp_samples(v0, w0)[0]) == 0
+    lm = LocalMap(ibjps.GridMap(np.zeros((10, 10), bool)))
+    res = plain.compute(lm, (5.0, 5.0, 0.0), (v0, w0), (8.0, 5.0), np.array([[5.0, 5.0], [8.0, 5.0]]))
+    assert np.array_equal(res.samples_v, DWA.samples(v0, w0)[0])
+    assert np.array_equal(res.samples_vt, res.samples_v) and np.array_equal(res.samples_wt, res.samples_w)
+
+
+def test_from_a_standstill_a_ramp_crosses_a_lane_before_the_obstacle_returns():
+    # a lane 1 m ahead, free for the next 1.8 s and then taken: a constant-twist trajectory from rest crawls
+    # and never gets across; accelerating through is the way
+    lm = LocalMap(ibjps.GridMap(np.zeros((20, 20), bool)))
+    path = np.array([[2.0, 10.0], [18.0, 10.0]])
+    steps = DWA.params.sim_steps
+    t = DWA.times()
+    cap = np.zeros((1, steps, 6))
+    cap[0, :, :4] = [3.0, 6.0, 3.0, 14.0]
+    cap[0, :, 4] = np.where(t >= 1.8, 0.3, -100.0)  # (a negative radius: nothing there yet)
+    cap[0, :, 5] = 1.0
+    res = DWA.compute(lm, (2.0, 10.0, 0.0), (0.0, 0.0), (18.0, 10.0), path, moving=cap, check_all=True)
+    i = res.chosen
+    assert res.status == "ok" and res.v > 0 and res.samples_vt[i] > res.v  # it starts and keeps accelerating
+    poses = _poses(DWA, (2.0, 10.0, 0.0), res.v, res.w, res.samples_vt[i], res.samples_wt[i], n=steps)
+    k = int(np.searchsorted(t, 1.8 - 1e-9))
+    assert all(p[0] > 3.0 + 0.3 + DWA.circles[0, 2] for p in poses[k + 1:])  # across in time
+    window = ~((res.samples_vt != res.samples_v) | (res.samples_wt != res.samples_w))
+    crossing = [k for k in np.flatnonzero(window & res.valid)
+                if _poses(DWA, (2.0, 10.0, 0.0), res.samples_v[k], res.samples_w[k], n=steps)[-1][0] > 3.0]
+    assert not crossing  # no constant-twist trajectory gets across

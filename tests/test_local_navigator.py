@@ -129,3 +129,25 @@ def test_after_waiting_for_a_shuttling_obstacle_the_robot_plans_around_its_line(
     for k in range(20):
         nav.t = 20.0 + k
         assert not nav._wait_for_moving(pose, True, remaining - k)
+
+
+def test_the_robot_gets_across_a_lane_an_obstacle_shuttles_along_wall_to_wall():
+    # a 12 x 5 m room; a square shuttles across it at 1 m/s, from wall to wall, so there is no way round:
+    # the robot must wait and then cross while the obstacle is at the far end. The classic DWA (constant
+    # twists only) cannot plan "accelerate through the gap" from a standstill and waits for ever; with
+    # ramp samples the robot gets across (two phases of the obstacle, measured: both reached in 17 s)
+    from ibjps.local import DWAParams
+    from ibjps.sim.world import MovingObstacle
+
+    blocked = np.ones((20, 48), bool)
+    blocked[1:-1, 1:-1] = False
+    grid = ibjps.GridMap(blocked, resolution=0.25)
+    for phase in (0.0, 3.5):
+        ob = MovingObstacle((6.0, 0.625), (6.0, 4.375), 1.0, 0.25, phase)
+        world = World(grid, np.empty((0, 2), np.int64), (ob,))
+        outcomes = []
+        for ramps in (6, 0):
+            r = simulate(world, (1.0, 2.5, 0.0), (11.0, 2.5), params=DWAParams(ramp_vx_samples=ramps),
+                         max_time_s=25.0)
+            outcomes.append(r.outcome)
+        assert outcomes == ["reached", "timeout"], (phase, outcomes)

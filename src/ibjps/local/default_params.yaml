@@ -39,6 +39,11 @@ sim_steps: 30
 vx_samples: 25
 # angular velocity samples in the window (ROS ``vth_samples``); vx_samples x vth_samples >= 1000.
 vth_samples: 41
+# target linear speeds of the ramp samples, trajectories that keep accelerating at the limits over the horizon
+# (from min_vel_x to max_vel_x); 0 = the classic constant-twist DWA only.
+ramp_vx_samples: 6
+# target angular speeds of the ramp samples (from -max_vel_theta to max_vel_theta); 0 = none.
+ramp_vth_samples: 9
 # alpha of Eq. (8): weight of Heading, the angle between the trajectory's final yaw and the direction to the
 # local goal, normalised by pi.
 heading_weight: 0.3

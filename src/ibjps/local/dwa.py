@@ -6,15 +6,22 @@ One control step, top to bottom:
    ``[v0 - acc_lim_x T, v0 + acc_lim_x T] x [w0 - acc_lim_theta T, w0 + acc_lim_theta T]`` in one control
    period T, intersected with the speed limits and the wheel-speed limit of Eq. (7).
 2. **Samples.** ``vx_samples x vth_samples`` (v, w) pairs on a grid over the window (w = 0 included when the
-   window contains it).
-3. **Roll-out.** Every pair is driven at constant (v, w) for ``sim_time`` seconds in ``sim_steps`` exact arc
-   steps -- all pairs in one compiled loop.
+   window contains it), plus ``ramp_vx_samples x ramp_vth_samples`` *ramp* samples: target twists over the
+   whole velocity range, approached at the acceleration limits. A ramp sample's command is the window's
+   edge towards its target.
+3. **Roll-out.** Every window pair is driven at constant (v, w) for ``sim_time`` seconds in ``sim_steps``
+   exact arc steps; a ramp sample starts at its command and keeps accelerating towards its target over the
+   horizon (the trajectory-rollout sampling of ROS's base_local_planner). All samples run in one compiled
+   loop. Why ramps: a constant-twist trajectory from a standstill crawls, so in front of an obstacle
+   shuttling across the path every window trajectory lingers in its lane and is ruled out; "start now and
+   accelerate through the gap" is a trajectory the robot can drive, and only a ramp sample describes it.
 4. **Safety.** A trajectory is discarded when the robot's collision circles come closer to a blocked cell
    (or the map edge) than their radius anywhere on the horizon. The test is exact: the motion between two
    steps is an arc whose chord is tested against the blocked squares (segment-to-square distance), with
    the arc's sagitta added. Because ``sim_time`` is at least the braking time ``max_vel_x / acc_lim_x``
    (checked), every kept trajectory can also brake to a stop on its own arc before an obstacle: the kept
-   set lies inside Fox, Burgard and Thrun's admissible velocities. The exact test runs in order of cost
+   set lies inside Fox, Burgard and Thrun's admissible velocities. (A ramp sample is kept only when its
+   constant command passes too, so the same holds for it.) The exact test runs in order of cost
    and stops at the first trajectory that passes (see :func:`evaluate`).
 5. **Score.** ``G(v, w) = tau (alpha Heading + beta Goal + gamma Path + sigma Occ)`` (Eq. 8), each term
    scaled to [0, 1] by a fixed normaliser (not by the spread of the current samples, which would magnify
@@ -71,15 +78,29 @@ def _advance(x, y, th, v, w, dt):
     return x + r * (math.sin(th1) - math.sin(th)), y - r * (math.cos(th1) - math.cos(th)), th1
 
 
+@njit(cache=True, inline="always")
+def _toward(a, b, step):
+    """``a`` moved towards ``b`` by at most ``step``."""
+    if b > a + step:
+        return a + step
+    if b < a - step:
+        return a - step
+    return b
+
+
 @njit(cache=True)
-def trajectory_free(x0, y0, th0, v, w, dt, steps, circles, blocked, dist_lb, tf):
-    """Exact collision test of one constant-twist trajectory: every circle's motion between two steps is an
-    arc of length ``step``; its chord is tested exactly against the blocked squares (and the map edge) and
-    the arc's sagitta (step^2 / 8R <= step * |w| dt / 8) is added to the radius. Also True when the start
-    pose itself is clear of obstacles and the trajectory never leaves it (v = w = 0)."""
+def profile_free(x0, y0, th0, v0, w0, vt, wt, dv, dw, dt, steps, circles, blocked, dist_lb, tf):
+    """Exact collision test of one trajectory that starts at the twist (v0, w0) and changes it towards
+    (vt, wt) by at most (dv, dw) per step (constant when they are equal). Within a step the twist is
+    constant, so every circle's motion is an arc of length ``step``; its chord is tested exactly against the
+    blocked squares (and the map edge) and the arc's sagitta (step^2 / 8R <= step * |w| dt / 8) is added to
+    the radius. Also True when the start pose itself is clear of obstacles and the trajectory never leaves
+    it (v = w = 0)."""
     res = tf[4]
     x, y, th = x0, y0, th0
-    for _ in range(steps):
+    for step_k in range(steps):
+        v = _toward(v0, vt, dv * step_k)
+        w = _toward(w0, wt, dw * step_k)
         x1, y1, th1 = _advance(x, y, th, v, w, dt)
         c0, s0 = math.cos(th), math.sin(th)
         c1, s1 = math.cos(th1), math.sin(th1)
@@ -103,10 +124,21 @@ def trajectory_free(x0, y0, th0, v, w, dt, steps, circles, blocked, dist_lb, tf)
 
 
 @njit(cache=True)
-def evaluate(x0, y0, th0, vs, ws, dt, steps, circles, blocked, dist_lb, tf, goal_x, goal_y, path_xy, path_s,
-             weights, reach, occ_range, moving, evade, check_all, cost, gap_out, valid):
-    """Score every sample (vs[i], ws[i]) with Eq. (8) and return the index of the cheapest collision-free
-    one (-1 if none).
+def trajectory_free(x0, y0, th0, v, w, dt, steps, circles, blocked, dist_lb, tf):
+    """Exact collision test of one constant-twist trajectory (see :func:`profile_free`)."""
+    return profile_free(x0, y0, th0, v, w, v, w, 0.0, 0.0, dt, steps, circles, blocked, dist_lb, tf)
+
+
+@njit(cache=True)
+def evaluate(x0, y0, th0, vs, ws, vts, wts, dv, dw, dt, steps, circles, blocked, dist_lb, tf, goal_x, goal_y,
+             path_xy, path_s, weights, reach, occ_range, moving, evade, check_all, cost, gap_out, valid):
+    """Score every sample with Eq. (8) and return the index of the cheapest collision-free one (-1 if none).
+
+    Sample i is the command (vs[i], ws[i]) followed, step by step, by the twist moving towards the target
+    (vts[i], wts[i]) by at most (dv, dw) per step: a window sample has its command as target (the classic
+    constant-twist DWA trajectory), a ramp sample keeps accelerating (see :meth:`DWAPlanner.ramp_samples`).
+    A ramp sample must also pass the exact test at its constant command, so that braking on the arc of the
+    command stays possible, as for a window sample.
 
     Pass 1 rolls every trajectory out and scores it; the Occ term uses an interpolated clearance (within
     about half a cell of exact) and a point in a blocked cell rules a trajectory out at once. Pass 2 runs
@@ -126,14 +158,14 @@ def evaluate(x0, y0, th0, vs, ws, dt, steps, circles, blocked, dist_lb, tf, goal
     nc = circles.shape[0]
     H, W = blocked.shape
     for i in range(n):
-        v = vs[i]
-        w = ws[i]
         x, y, th = x0, y0, th0
         ok = True
         best_gap = occ_range
         dyn_hit = (steps + 1) * dt  # time of the first predicted meeting with a moving obstacle
         dyn_gap = 1e9  # smallest predicted gap to a moving obstacle (for evading)
         for step_k in range(steps):
+            v = _toward(vs[i], vts[i], dv * step_k)
+            w = _toward(ws[i], wts[i], dw * step_k)
             x, y, th = _advance(x, y, th, v, w, dt)
             c, s = math.cos(th), math.sin(th)
             tk = (step_k + 1) * dt
@@ -211,7 +243,7 @@ def evaluate(x0, y0, th0, vs, ws, dt, steps, circles, blocked, dist_lb, tf, goal
                                 + weights[4] * occ)
         if evade:  # keep as far from the predicted obstacles as the window allows, and slow down: a metre
             # per second forward is worth 0.3 m of predicted gap (the prediction is least sure far ahead)
-            cost[i] -= 1e3 * (dyn_gap - 0.3 * max(v, 0.0))
+            cost[i] -= 1e3 * (dyn_gap - 0.3 * max(vs[i], 0.0))
     order = np.argsort(cost)
     chosen = -1
     for r in range(n):
@@ -220,7 +252,11 @@ def evaluate(x0, y0, th0, vs, ws, dt, steps, circles, blocked, dist_lb, tf, goal
             break  # the rest are infinite
         if chosen >= 0 and not check_all:
             break
-        if trajectory_free(x0, y0, th0, vs[i], ws[i], dt, steps, circles, blocked, dist_lb, tf):
+        free = profile_free(x0, y0, th0, vs[i], ws[i], vts[i], wts[i], dv, dw, dt, steps, circles, blocked,
+                            dist_lb, tf)
+        if free and (vts[i] != vs[i] or wts[i] != ws[i]):
+            free = trajectory_free(x0, y0, th0, vs[i], ws[i], dt, steps, circles, blocked, dist_lb, tf)
+        if free:
             if chosen < 0:
                 chosen = i
         else:
@@ -239,7 +275,7 @@ class DWAResult:
     #: "ok" (a trajectory was chosen), "evade" (every trajectory meets a moving obstacle: the one that meets
     #: it latest) or "no_trajectory" (all collide with static obstacles: braking command).
     status: str
-    #: (N,) sampled linear / angular velocities, their cost G (inf = discarded) and validity.
+    #: (N,) sampled linear / angular velocity commands, their cost G (inf = discarded) and validity.
     samples_v: np.ndarray
     samples_w: np.ndarray
     cost: np.ndarray
@@ -250,6 +286,12 @@ class DWAResult:
     window: tuple[float, float, float, float]
     #: every sample had the exact collision test (else ``valid`` is exact only up to the chosen one).
     checked_all: bool = False
+    #: (N,) the twist each sample's trajectory accelerates towards (equal to the command for a window
+    #: sample; see :meth:`DWAPlanner.ramp_samples`); None = all constant.
+    samples_vt: np.ndarray | None = None
+    samples_wt: np.ndarray | None = None
+    #: index of the chosen sample (-1 when braking).
+    chosen: int = -1
 
     @property
     def n_valid(self) -> int:
@@ -310,6 +352,31 @@ class DWAPlanner:
             ok = np.ones(V.shape, dtype=bool)
         return np.ascontiguousarray(V[ok]), np.ascontiguousarray(W[ok]), win
 
+    def ramp_samples(self, v0: float, w0: float, v_min: float | None = None):
+        """``(commands_v, commands_w, targets_v, targets_w)`` of the ramp samples: ``ramp_vx_samples x
+        ramp_vth_samples`` targets over the whole velocity range (forward speeds from ``min_vel_x``, or
+        ``v_min`` when given, to ``max_vel_x``), each commanded as the window's edge towards it (one period
+        of full acceleration on each axis). Targets the window already reaches are window samples and
+        left out, and so are targets the wheels cannot follow to: the twists on the way stay inside the box
+        spanned by command and target, so its corners are checked."""
+        p, r, T = self.params, self.robot, self.params.control_period
+        empty = np.empty(0)
+        if p.ramp_vx_samples == 0 or p.ramp_vth_samples == 0:
+            return empty, empty, empty, empty
+        v0 = float(v0) if math.isfinite(v0) else 0.0
+        w0 = float(w0) if math.isfinite(w0) else 0.0
+        lo = r.min_vel_x if v_min is None else min(r.min_vel_x, v_min)
+        VT, WT = np.meshgrid(np.linspace(lo, r.max_vel_x, p.ramp_vx_samples),
+                             np.linspace(-r.max_vel_theta, r.max_vel_theta, p.ramp_vth_samples), indexing="ij")
+        VT, WT = VT.ravel(), WT.ravel()
+        dv, dw = r.acc_lim_x * T, r.acc_lim_theta * T
+        V = v0 + np.clip(VT - v0, -dv, dv)
+        W = w0 + np.clip(WT - w0, -dw, dw)
+        keep = ((np.abs(VT - v0) > dv + 1e-12) | (np.abs(WT - w0) > dw + 1e-12))
+        for a, b in ((V, W), (V, WT), (VT, W), (VT, WT)):
+            keep &= r.feasible(a, b)
+        return V[keep], W[keep], VT[keep], WT[keep]
+
     def brake(self, v0: float, w0: float) -> tuple[float, float]:
         """The command that slows (v0, w0) towards a stop as fast as the limits allow, on the same arc (both
         scaled by one factor): the arc the robot is on was checked free, a different one was not."""
@@ -336,7 +403,7 @@ class DWAPlanner:
         v0, w0 = (float(c) for c in velocity)
         if not all(math.isfinite(c) for c in (x0, y0, th0)):
             raise ValueError(f"the robot pose must be finite, got {tuple(pose)}")
-        V, W, win = self.samples(v0, w0)
+        V, W, VT, WT, win = self._all_samples(v0, w0)
         blocked, dist = local_map.arrays(exclude)
         path = np.ascontiguousarray(np.asarray(path_xy, dtype=np.float64).reshape(-1, 2))
         if len(path) == 0:
@@ -348,25 +415,34 @@ class DWAPlanner:
         cost = np.empty(n)
         gap = np.empty(n)
         valid = np.empty(n, dtype=np.bool_)
-        p = self.params
-        i = evaluate(x0, y0, th0, V, W, p.sim_time / p.sim_steps, p.sim_steps, self.circles, blocked, dist,
+        p, r = self.params, self.robot
+        dt = p.sim_time / p.sim_steps
+        dv, dw = r.acc_lim_x * dt, r.acc_lim_theta * dt
+        i = evaluate(x0, y0, th0, V, W, VT, WT, dv, dw, dt, p.sim_steps, self.circles, blocked, dist,
                      local_map.tf, gx, gy, path, path_s, self.weights, self.reach, p.occ_range, moving,
                      False, check_all, cost, gap, valid)
         if i < 0 and len(moving):
             # everything meets a moving obstacle: stay out of its way as long as possible, backing off too
-            r = self.robot
-            V2, W2, _ = self.samples(v0, w0, v_min=max(r.escape_vel, v0 - r.acc_lim_x * p.control_period))
+            V2, W2, VT2, WT2, _ = self._all_samples(v0, w0, v_min=max(r.escape_vel, v0 - r.acc_lim_x * p.control_period))
             cost2, gap2, valid2 = np.empty(len(V2)), np.empty(len(V2)), np.empty(len(V2), dtype=np.bool_)
-            k = evaluate(x0, y0, th0, V2, W2, p.sim_time / p.sim_steps, p.sim_steps, self.circles, blocked, dist,
+            k = evaluate(x0, y0, th0, V2, W2, VT2, WT2, dv, dw, dt, p.sim_steps, self.circles, blocked, dist,
                          local_map.tf, gx, gy, path, path_s, self.weights, self.reach, p.occ_range, moving,
                          True, False, cost2, gap2, valid2)
             if k >= 0:
                 return DWAResult(float(V2[k]), float(W2[k]), "evade", V2, W2, cost2, valid2, float(gap2[k]), win,
-                                 False)
+                                 False, VT2, WT2, int(k))
         if i < 0:
             v, w = self.brake(v0, w0)
-            return DWAResult(v, w, "no_trajectory", V, W, cost, valid, 0.0, win, check_all)
-        return DWAResult(float(V[i]), float(W[i]), "ok", V, W, cost, valid, float(gap[i]), win, check_all)
+            return DWAResult(v, w, "no_trajectory", V, W, cost, valid, 0.0, win, check_all, VT, WT, -1)
+        return DWAResult(float(V[i]), float(W[i]), "ok", V, W, cost, valid, float(gap[i]), win, check_all, VT, WT,
+                         int(i))
+
+    def _all_samples(self, v0, w0, v_min=None):
+        """Window samples then ramp samples: (commands v, w, targets v, w, window)."""
+        V, W, win = self.samples(v0, w0, v_min=v_min)
+        RV, RW, RVT, RWT = self.ramp_samples(v0, w0, v_min=v_min)
+        return (np.concatenate([V, RV]), np.concatenate([W, RW]), np.concatenate([V, RVT]),
+                np.concatenate([W, RWT]), win)
 
     def times(self) -> np.ndarray:
         """(sim_steps,) the times (s ahead) of the roll-out's steps, where moving obstacles are predicted."""
@@ -394,11 +470,16 @@ class DWAPlanner:
             out[k, :, 5] = speed
         return out
 
-    def rollout(self, pose, v: float, w: float) -> np.ndarray:
-        """(sim_steps + 1, 3) poses of the constant-twist trajectory from ``pose`` (for drawing)."""
-        p = self.params
+    def rollout(self, pose, v: float, w: float, vt: float | None = None, wt: float | None = None) -> np.ndarray:
+        """(sim_steps + 1, 3) poses of the trajectory from ``pose`` that starts at (v, w) and accelerates
+        towards (vt, wt) (constant without them), as the DWA rolls it out (for drawing)."""
+        p, r = self.params, self.robot
         dt = p.sim_time / p.sim_steps
+        vt = v if vt is None else vt
+        wt = w if wt is None else wt
         out = [tuple(float(c) for c in pose)]
-        for _ in range(p.sim_steps):
-            out.append(self.robot.integrate(out[-1], v, w, dt))
+        for k in range(p.sim_steps):
+            vk = v + float(np.clip(vt - v, -r.acc_lim_x * dt * k, r.acc_lim_x * dt * k))
+            wk = w + float(np.clip(wt - w, -r.acc_lim_theta * dt * k, r.acc_lim_theta * dt * k))
+            out.append(self.robot.integrate(out[-1], vk, wk, dt))
         return np.array(out)

@@ -32,6 +32,11 @@ class DWAParams:
     vx_samples: int = 25
     #: angular velocity samples in the window (ROS ``vth_samples``); vx_samples x vth_samples >= 1000.
     vth_samples: int = 41
+    #: target linear speeds of the ramp samples, trajectories that keep accelerating at the limits over the
+    #: horizon (from min_vel_x to max_vel_x); 0 = the classic constant-twist DWA only.
+    ramp_vx_samples: int = 6
+    #: target angular speeds of the ramp samples (from -max_vel_theta to max_vel_theta); 0 = none.
+    ramp_vth_samples: int = 9
     #: alpha of Eq. (8): weight of Heading, the angle between the trajectory's final yaw and the direction to
     #: the local goal, normalised by pi.
     heading_weight: float = 0.3
@@ -109,10 +114,14 @@ class DWAParams:
         for name in ("sim_steps", "vx_samples", "vth_samples"):
             if getattr(self, name) < 2:
                 raise ValueError(f"DWA parameter {name} must be at least 2, got {getattr(self, name)!r}")
+        for name in ("ramp_vx_samples", "ramp_vth_samples"):
+            if getattr(self, name) == 1:
+                raise ValueError(f"DWA parameter {name} must be 0 (no ramp samples) or at least 2, got 1")
         for name in ("heading_weight", "goal_weight", "path_weight", "occdist_weight", "tau", "lookahead",
                      "planner_patience", "replan_min_interval", "replan_check_distance", "max_recoveries",
                      "moving_wait_timeout",
-                     "rotate_to_path_angle", "safety_margin", "moving_uncertainty",
+                     "rotate_to_path_angle", "safety_margin", "moving_uncertainty", "ramp_vx_samples",
+                     "ramp_vth_samples",
                      "conservative_reset_dist"):
             if getattr(self, name) < 0:
                 raise ValueError(f"DWA parameter {name} must be >= 0, got {getattr(self, name)!r}")
