@@ -178,7 +178,6 @@ def test_a_predicted_capsule_is_kept_clear_of_at_every_step():
     cap[0, :, 5] = 1.0
     res = DWA.compute(lm, (2.0, 10.0, 0.0), (0.5, 0.0), (18.0, 10.0), path, moving=cap, check_all=True)
     assert res.status == "ok" and 0 < res.n_valid < len(res.valid)
-    dt = DWA.params.sim_time / steps
     for k in np.flatnonzero(res.valid):
         poses = _poses(DWA, (2.0, 10.0, 0.0), res.samples_v[k], res.samples_w[k], res.samples_vt[k],
                        res.samples_wt[k], n=steps * 20)

@@ -423,7 +423,8 @@ class DWAPlanner:
                      False, check_all, cost, gap, valid)
         if i < 0 and len(moving):
             # everything meets a moving obstacle: stay out of its way as long as possible, backing off too
-            V2, W2, VT2, WT2, _ = self._all_samples(v0, w0, v_min=max(r.escape_vel, v0 - r.acc_lim_x * p.control_period))
+            v_back = max(r.escape_vel, v0 - r.acc_lim_x * p.control_period)
+            V2, W2, VT2, WT2, _ = self._all_samples(v0, w0, v_min=v_back)
             cost2, gap2, valid2 = np.empty(len(V2)), np.empty(len(V2)), np.empty(len(V2), dtype=np.bool_)
             k = evaluate(x0, y0, th0, V2, W2, VT2, WT2, dv, dw, dt, p.sim_steps, self.circles, blocked, dist,
                          local_map.tf, gx, gy, path, path_s, self.weights, self.reach, p.occ_range, moving,
