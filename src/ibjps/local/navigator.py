@@ -227,15 +227,17 @@ class Navigator:
         from ibjps.search.presets import resolve
 
         blocked = self.local_map.blocked & ~self._transient()
+        lanes_blocked = False
         if self._avoid_lanes:
             lanes = self._lane_cells(pose)
-            if lanes.any() and self._plan_exists(pose, blocked | lanes):
+            if lanes.any() and self._plan_exists(pose, blocked | lanes, self._start_radius(True)):
                 blocked = blocked | lanes
+                lanes_blocked = True
             elif around_lanes_only:
                 return False
         self._t_last_replan = self.t
         grid = self.grid.replace(blocked=blocked)
-        start = self._free_cell_near(pose[0], pose[1], blocked)
+        start = self._free_cell_near(pose[0], pose[1], blocked, self._start_radius(lanes_blocked))
         goal = self.grid.world_to_cell(*self.goal)
         if start is None:
             self.reason = "the robot is surrounded by obstacles"
@@ -311,12 +313,12 @@ class Navigator:
 
     def _lane_cells(self, pose) -> np.ndarray:
         """(H, W) bool: the cells any part of which lies within a shuttling obstacle's radius of its line
-        (:meth:`ObstacleTracker.lanes`), leaving out lines that hold the robot or the goal."""
+        (:meth:`ObstacleTracker.lanes`), leaving out lines that hold the goal (they must be crossed) and the
+        robot's cells (it may wait close to a lane and back away from it: see :meth:`_start_radius`)."""
         mask = np.zeros(self.local_map.sensed.shape, dtype=bool)
         res = self.grid.resolution
         H, W = mask.shape
-        ends = [c for c in (self.grid.world_to_cell(pose[0], pose[1]), self.grid.world_to_cell(*self.goal))
-                if 0 <= c[0] < W and 0 <= c[1] < H]
+        goal = self.grid.world_to_cell(*self.goal)
         for ax, ay, bx, by, r in self.tracker.lanes():
             reach = r + res * SQRT1_2  # a cell whose centre is this close may touch the capsule
             (ga, gb) = self.local_map.to_grid([[ax, ay], [bx, by]])
@@ -331,18 +333,26 @@ class Navigator:
             near = np.hypot(xs - ga[0] - u * e[0], ys - ga[1] - u * e[1]) * res <= reach
             lane = np.zeros_like(mask)
             lane[ys[near], xs[near]] = True
-            if any(lane[c[1], c[0]] for c in ends):
+            if 0 <= goal[0] < W and 0 <= goal[1] < H and lane[goal[1], goal[0]]:
                 continue
             mask |= lane
         return mask
 
-    def _plan_exists(self, pose, blocked: np.ndarray) -> bool:
+    def _start_radius(self, lanes_blocked: bool) -> int:
+        """How far (cells) the start of a plan may be from the robot's cell: two cells, or, when lanes are
+        blocked, far enough to leave a lane the robot waits in (its radius and a cell's half diagonal)."""
+        if not lanes_blocked:
+            return 2
+        r = max((lane[4] for lane in self.tracker.lanes()), default=0.0)
+        return max(2, int(math.ceil(r / self.grid.resolution + SQRT1_2)) + 1)
+
+    def _plan_exists(self, pose, blocked: np.ndarray, radius_cells: int = 2) -> bool:
         """The robot's cell and the goal are connected on ``blocked``. 4-connected components: a diagonal
         move that cuts no corner needs both cardinal cells beside it free, so these are exactly the
         planner's components."""
         from scipy import ndimage
 
-        start = self._free_cell_near(pose[0], pose[1], blocked)
+        start = self._free_cell_near(pose[0], pose[1], blocked, radius_cells)
         goal = self.grid.world_to_cell(*self.goal)
         if start is None or blocked[goal[1], goal[0]]:
             return False
@@ -350,15 +360,16 @@ class Navigator:
         return labels[start[1], start[0]] == labels[goal[1], goal[0]]
 
     def _wait_for_moving(self, pose, moving_near: bool, remaining: float) -> bool:
-        """Track progress while moving obstacles are near; after ``moving_wait_timeout`` without half a metre
-        of progress, plan around the lines they shuttle along (once per goal). True when it re-planned."""
+        """Track progress while moving obstacles are near; after each ``moving_wait_timeout`` without half a
+        metre of progress, plan around the lines they shuttle along (a lane learnt meanwhile counts too).
+        True when it re-planned."""
         if not moving_near or self.params.moving_wait_timeout <= 0:
             self._wait = None
             return False
         if self._wait is None or remaining < self._wait[1] - 0.5:
             self._wait = (self.t, remaining)
             return False
-        if self._avoid_lanes or self.t - self._wait[0] < self.params.moving_wait_timeout:
+        if self.t - self._wait[0] < self.params.moving_wait_timeout:
             return False
         self._avoid_lanes = True  # from now on every plan keeps off them where it can
         self._wait = (self.t, remaining)
