@@ -121,6 +121,19 @@ def test_after_waiting_for_a_shuttling_obstacle_the_robot_plans_around_its_line(
         nav.t = 20.0 + timeout + 0.1
         assert nav._wait_for_moving(pose, True, remaining) == plans_round
         assert _in_corridor(nav.global_path_xy).any() != plans_round
+    # waiting right at the lane's end, inside the cells it covers: the way round starts by backing away
+    near = (7.7, 8.5)
+    nav = Navigator(grid, params=DWAParams(moving_wait_timeout=8.0))
+    assert nav.set_goal((27.0, 8.5), near)
+    for k in range(int(20.0 / DT)):
+        nav.tracker.update(faces(ob, k * DT), k * DT)
+    cx, cy = nav.grid.world_to_cell(*near)
+    assert nav._lane_cells(near)[cy, cx - 1:cx + 2].all()  # the lane covers the robot and the cells beside
+    nav.t = 20.0
+    assert not nav._wait_for_moving(near, True, remaining)
+    nav.t = 28.1
+    assert nav._wait_for_moving(near, True, remaining)
+    assert not _in_corridor(nav.global_path_xy).any()
     # progress while waiting restarts the timer: no replan
     nav = Navigator(grid, params=DWAParams(moving_wait_timeout=8.0))
     assert nav.set_goal((27.0, 8.5), pose)
@@ -135,7 +148,8 @@ def test_the_robot_gets_across_a_lane_an_obstacle_shuttles_along_wall_to_wall():
     # a 12 x 5 m room; a square shuttles across it at 1 m/s, from wall to wall, so there is no way round:
     # the robot must wait and then cross while the obstacle is at the far end. The classic DWA (constant
     # twists only) cannot plan "accelerate through the gap" from a standstill and waits for ever; with
-    # ramp samples the robot gets across (two phases of the obstacle, measured: both reached in 17 s)
+    # ramp samples the robot gets across once it has seen the obstacle turn at both ends twice (two phases
+    # of the obstacle, measured: reached in 28 and 25 s)
     from ibjps.local import DWAParams
     from ibjps.sim.world import MovingObstacle
 
@@ -148,6 +162,6 @@ def test_the_robot_gets_across_a_lane_an_obstacle_shuttles_along_wall_to_wall():
         outcomes = []
         for ramps in (6, 0):
             r = simulate(world, (1.0, 2.5, 0.0), (11.0, 2.5), params=DWAParams(ramp_vx_samples=ramps),
-                         max_time_s=25.0)
+                         max_time_s=40.0)
             outcomes.append(r.outcome)
         assert outcomes == ["reached", "timeout"], (phase, outcomes)

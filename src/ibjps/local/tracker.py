@@ -42,9 +42,12 @@ class Track:
     #: the way it runs along ``axis`` (+1, -1; 0 before any motion), and the farthest point of that run
     direction: int = 0
     extreme: tuple = (0.0, 0.0)
+    #: where the current run along the line began (the turning point it left, or where the run was first seen)
+    run_from: tuple = (0.0, 0.0)
     #: ``axis`` is the long side of the recent centroids (else only a guess from the velocity)
     line_known: bool = False
-    #: points (x, y) where it was seen turning back along its line, most recent last
+    #: points (x, y, n) where it was seen turning back along its line (n times, within ``link_m``), most
+    #: recent last. A point bounds the prediction once n >= TURN_CONFIRM (see :func:`predict`).
     turns: list = field(default_factory=list, repr=False)
     #: the typical (median) fitted speed of the last few seconds (the speed it turns back with), m/s
     typical_speed: float = 0.0
@@ -200,14 +203,23 @@ class ObstacleTracker:
             if not confirmed:
                 return
             tr.direction, tr.extreme = (1 if tr.vx * ax + tr.vy * ay > 0 else -1), (tr.x, tr.y)
+            tr.run_from = tr.extreme
         ahead = tr.direction * ((tr.x - tr.extreme[0]) * ax + (tr.y - tr.extreme[1]) * ay)
         if ahead > 0:
             tr.extreme = (tr.x, tr.y)
+            # a turning point ahead of this run that the obstacle has now run well past was never one (its
+            # centroid jumped back as it went partly out of view, say): predicting a turn there would be wrong
+            d, (fx, fy) = tr.direction, tr.run_from
+            tr.turns = [q for q in tr.turns
+                        if not (d * ((q[0] - fx) * ax + (q[1] - fy) * ay) > self.turn_back_m
+                                and d * ((tr.x - q[0]) * ax + (tr.y - q[1]) * ay) > TURN_PASSED_M)]
         elif ahead < -self.turn_back_m:
             if tr.line_known:  # on a guessed line a "turn" may be the guess's error
-                turns = [q for q in tr.turns if math.hypot(q[0] - tr.extreme[0], q[1] - tr.extreme[1]) > self.link_m]
-                tr.turns = (turns + [tr.extreme])[-self.max_turns:]
-            tr.direction, tr.extreme = -tr.direction, (tr.x, tr.y)
+                near = [q for q in tr.turns if math.hypot(q[0] - tr.extreme[0], q[1] - tr.extreme[1]) <= self.link_m]
+                turns = [q for q in tr.turns if q not in near]
+                seen = 1 + max((q[2] for q in near), default=0)
+                tr.turns = (turns + [(*tr.extreme, seen)])[-self.max_turns:]
+            tr.direction, tr.run_from, tr.extreme = -tr.direction, tr.extreme, (tr.x, tr.y)
 
     def moving_tracks(self, hold_s: float = 1.5) -> list[Track]:
         """The tracks confirmed moving within the last ``hold_s`` seconds."""
@@ -244,6 +256,14 @@ SPEED_TOLERANCE = 0.75
 #: how far a turning point may lie beside a track's line and still bound it (m), and how much farther than
 #: the recorded point (a centroid) the obstacle may go before it turns (m)
 TURN_LATERAL_M, TURN_MARGIN_M = 1.0, 0.3
+
+#: a turning point ahead that an obstacle has run this far past was wrong and is forgotten (m)
+TURN_PASSED_M = 0.5
+
+#: times an obstacle must be seen turning at a point before the prediction counts on it turning there: one
+#: sighting may be a centroid jump (a partial view as it goes out of sight), and a robot that crosses behind
+#: an obstacle it expects to turn is hit when it does not
+TURN_CONFIRM = 2
 
 
 def _interval(L: float, ahead: float, behind: float) -> tuple[float, float]:
@@ -321,8 +341,8 @@ def predict(tracks, times, growth: float) -> np.ndarray:
         mx = sum(h[1] for h in tr.history) / len(tr.history)
         my = sum(h[2] for h in tr.history) / len(tr.history)
         ahead = behind = math.inf
-        for qx, qy in tr.turns:
-            if abs((qx - tr.x) * uy - (qy - tr.y) * ux) > TURN_LATERAL_M:
+        for qx, qy, seen in tr.turns:
+            if seen < TURN_CONFIRM or abs((qx - tr.x) * uy - (qy - tr.y) * ux) > TURN_LATERAL_M:
                 continue
             along = (qx - tr.x) * ux + (qy - tr.y) * uy
             if (qx - mx) * ux + (qy - my) * uy > 0:
