@@ -127,3 +127,39 @@ def test_a_track_lost_and_seen_again_on_its_line_keeps_what_it_learnt():
     assert sorted([ax, bx]) == pytest.approx([-2.3, 2.3], abs=0.3) and abs(ay) < 0.5 and abs(by) < 0.5
     tracker.reset()
     assert not tracker.lanes()
+
+
+def test_a_turning_point_bounds_the_prediction_once_seen_twice():
+    # shuttling -2 <-> 2 m at 1 m/s (8 s a cycle); at 1 m from B heading for it, 2 s ahead
+    ob = MovingObstacle((-2.0, 0.0), (2.0, 0.0), 1.0, 0.3)
+    for t0, seen_at_b in ((11.0, 1), (19.0, 2)):
+        tr = watch(ob, t0).tracks[0]
+        b = [q for q in tr.turns if q[0] > 1.0]
+        assert len(b) == 1 and b[0][2] == seen_at_b
+        cap = predict([tr], [2.0], 0.0)[0, 0]
+        far = max(cap[0], cap[2])
+        if seen_at_b == 1:  # once may be a centroid jump: it may run on past B
+            assert far >= tr.x + 2.0 * cap[5] * 0.999
+        else:  # twice: it turns at B (give or take TURN_MARGIN_M)
+            assert far <= b[0][0] + 0.3 + 1e-9
+
+
+def test_a_turning_point_the_obstacle_runs_past_is_forgotten():
+    # the centroid jumps back 0.6 m for a few scans (a partial view), which looks like a turn; the obstacle
+    # then runs on past that point, so it was no turning point
+    ob = MovingObstacle((-3.0, 0.0), (3.0, 0.0), 1.0, 0.3)
+    tracker = ObstacleTracker()
+    fake = []
+    for k in range(int(4.0 / DT)):
+        t = k * DT
+        pts = faces(ob, t)
+        if 2.0 <= t < 2.3:
+            pts = pts - [0.6, 0.0]
+        tracker.update(pts, t)
+        (tr,) = tracker.tracks
+        if 2.0 <= t < 2.6 and tr.turns:
+            fake = fake or [q for q in tr.turns if q[0] > -1.5]
+    assert fake, "the jump was not taken for a turn: the test shows nothing"
+    (tr,) = tracker.tracks
+    assert tr.x > fake[0][0] + 0.5
+    assert not [q for q in tr.turns if abs(q[0] - fake[0][0]) < 0.2]
