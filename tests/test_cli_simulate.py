@@ -40,6 +40,7 @@ def test_simulate_errors_are_one_line(tmp_path, capsys):
     _err(capsys, ["simulate", "--scenario", "nope", "--out", tmp_path], "unknown scenario")
     _err(capsys, ["simulate", "complex30", "--scenario", "paper30", "--out", tmp_path], "own map")
     _err(capsys, ["simulate", "--suite", "0", "--out", tmp_path], "at least 1")
+    _err(capsys, ["simulate", "--oracle", "--out", tmp_path], "only applies to --suite")
 
 
 def test_print_params_lists_every_default(capsys):
@@ -64,3 +65,13 @@ def test_static_only_suite_drops_the_moving_obstacles(tmp_path, capsys):
     doc = json.loads((tmp_path / "suite-1-seed22-static.json").read_text())
     assert code == 0 and all(r["moving"] == 0 for r in doc["runs"])
     assert all(r["collision_with"] != "moving" for r in doc["runs"])
+
+
+def test_the_oracle_column_says_which_scenarios_could_be_solved(tmp_path, capsys):
+    code, out, _ = run(capsys, "simulate", "--suite", "1", "--seed", "22", "--oracle", "--out", tmp_path)
+    doc = json.loads((tmp_path / "suite-1-seed22.json").read_text())
+    assert code == 0 and "| solvable_by_oracle |" in out
+    assert all(r["solvable"] is True for r in doc["runs"])  # both rows: an omniscient robot gets there
+    s = doc["summary"]["ibjps"]
+    assert s["solvable_by_oracle"] == 1 and s["success_rate_of_solvable"] == s["success_rate"]
+    assert "--oracle" in (tmp_path / "suite-1-seed22.md").read_text()

@@ -45,6 +45,9 @@ def _args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--workers", type=int, default=1, help="processes for --suite (default 1)")
     p.add_argument("--static-only", action="store_true",
                    help="--suite without the moving obstacles (the unknown static ones stay)")
+    p.add_argument("--oracle", action="store_true",
+                   help="--suite: also ask whether an omniscient holonomic robot could have reached each goal "
+                        "in time (a bound: a scenario it cannot solve, nothing can)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
@@ -57,6 +60,8 @@ def cmd_simulate(args) -> int:
         print(default_params_yaml(), end="")
         return EXIT_OK
     robot, params = load_config(args.params)
+    if args.oracle and args.suite is None:
+        raise ValueError("--oracle only applies to --suite")
     if args.suite is not None:
         return _suite(args, robot, params)
     return _single(args, robot, params)
@@ -121,14 +126,14 @@ def _suite(args, robot, params) -> int:
             print(f"\r  {done}/{total} runs", end="" if done < total else "\n", file=sys.stderr, flush=True)
 
     rows = run_suite(args.suite, args.seed, workers=args.workers, robot=robot, params=params, progress=progress,
-                     moving=not args.static_only)
+                     moving=not args.static_only, oracle=args.oracle)
     table = markdown(rows)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     stem = f"suite-{args.suite}-seed{args.seed}" + ("-static" if args.static_only else "")
     (out / f"{stem}.json").write_text(json.dumps({"summary": summarise(rows), "runs": [asdict(r) for r in rows]},
                                                  indent=2) + "\n", encoding="utf-8")
-    flags = " --static-only" if args.static_only else ""
+    flags = (" --static-only" if args.static_only else "") + (" --oracle" if args.oracle else "")
     (out / f"{stem}.md").write_text(f"# ibjps simulate --suite {args.suite} --seed {args.seed}{flags}\n\n{table}\n",
                                     encoding="utf-8")
     if args.json:

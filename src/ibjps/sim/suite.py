@@ -38,6 +38,9 @@ class SuiteRow:
     time_to_goal_s: float | None
     travelled_m: float
     wall_s: float
+    #: could an omniscient holonomic robot have reached the goal in time (:mod:`ibjps.sim.oracle`)? None =
+    #: not computed. False means no planner can succeed on this scenario; True does not promise one can.
+    solvable: bool | None = None
 
 
 def baseline_params(params: DWAParams | None = None) -> DWAParams:
@@ -46,9 +49,10 @@ def baseline_params(params: DWAParams | None = None) -> DWAParams:
 
 
 def run_one(seed: int, controller: str = "ibjps", robot: FourWheelDiffDrive | None = None,
-            params: DWAParams | None = None, moving: bool = True) -> SuiteRow:
+            params: DWAParams | None = None, moving: bool = True, oracle: bool = False) -> SuiteRow:
     """Run the random scenario ``seed`` with ``controller`` = "ibjps" (our DWA) or "baseline"; without
-    ``moving`` the scenario's moving obstacles are left out (its static ones stay)."""
+    ``moving`` the scenario's moving obstacles are left out (its static ones stay). ``oracle`` also asks
+    :func:`~ibjps.sim.oracle.earliest_arrival` whether the scenario can be solved at all."""
     from ibjps.sim.runner import simulate
     from ibjps.sim.scenarios import random_scenario
 
@@ -63,10 +67,18 @@ def run_one(seed: int, controller: str = "ibjps", robot: FourWheelDiffDrive | No
         sc = dataclasses.replace(sc, moving=())
     t0 = time.perf_counter()
     r = simulate(sc.world(), sc.start_pose, sc.goal_xy, robot=robot, params=params, max_time_s=sc.max_time_s)
+    wall = round(time.perf_counter() - t0, 3)
+    solvable = None
+    if oracle:
+        from ibjps.sim.oracle import earliest_arrival
+
+        solvable = earliest_arrival(sc.world(), sc.start_pose[:2], sc.goal_xy, radius_m=robot.outer_radius_m,
+                                    v_max=robot.max_vel_x, max_time_s=sc.max_time_s,
+                                    goal_tolerance_m=params.xy_goal_tolerance) is not None
     return SuiteRow(controller, seed, sc.grid.name, len(sc.unknown_cells), len(sc.moving), r.outcome,
                     r.collision_with, bool(r.robot_at_fault), r.replans, round(float(r.min_clearance_m), 4),
                     None if r.time_to_goal_s is None else round(float(r.time_to_goal_s), 3),
-                    round(float(r.travelled_m), 3), round(time.perf_counter() - t0, 3))
+                    round(float(r.travelled_m), 3), wall, solvable)
 
 
 def _run_task(task):
@@ -75,12 +87,12 @@ def _run_task(task):
 
 def run_suite(n: int, seed: int = 0, controllers=("ibjps", "baseline"), workers: int = 1,
               robot: FourWheelDiffDrive | None = None, params: DWAParams | None = None,
-              progress=None, moving: bool = True) -> list[SuiteRow]:
+              progress=None, moving: bool = True, oracle: bool = False) -> list[SuiteRow]:
     """Scenarios ``seed .. seed + n - 1``, each with every controller; ``workers`` > 1 uses processes.
-    ``progress(done, total)`` is called after each run."""
+    ``progress(done, total)`` is called after each run. ``oracle``: see :func:`run_one`."""
     if int(n) != n or n < 1:
         raise ValueError(f"the suite needs at least one scenario, got {n!r}")
-    tasks = [(s, c, robot, params, moving) for s in range(seed, seed + int(n)) for c in controllers]
+    tasks = [(s, c, robot, params, moving, oracle) for s in range(seed, seed + int(n)) for c in controllers]
     rows = []
     if workers <= 1:
         for k, task in enumerate(tasks):
@@ -120,6 +132,11 @@ def summarise(rows: list[SuiteRow]) -> dict[str, dict]:
             "median_min_clearance_m": float(np.median([r.min_clearance_m for r in rs])),
             "mean_wall_s_per_run": float(np.mean([r.wall_s for r in rs])),
         }
+        if all(r.solvable is not None for r in rs):
+            solvable = [r for r in rs if r.solvable]
+            out[c]["solvable_by_oracle"] = len(solvable)
+            out[c]["success_rate_of_solvable"] = (sum(r.outcome == "reached" for r in solvable) / len(solvable)
+                                                  if solvable else math.nan)
     return out
 
 
@@ -131,6 +148,8 @@ def markdown(rows: list[SuiteRow]) -> str:
             ("collisions_moving_robot_at_fault", "{:d}"), ("collisions_moving_not_at_fault", "{:d}"),
             ("timeouts", "{:d}"), ("aborted", "{:d}"), ("mean_time_to_goal_s", "{:.1f}"),
             ("mean_replans", "{:.1f}"), ("median_min_clearance_m", "{:.3f}"), ("mean_wall_s_per_run", "{:.1f}")]
+    if all("solvable_by_oracle" in s[n] for n in names):
+        keys += [("solvable_by_oracle", "{:d}"), ("success_rate_of_solvable", "{:.1%}")]
     lines = ["| metric | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
     for k, f in keys:
         lines.append(f"| {k} | " + " | ".join(f.format(s[n][k]) if not (isinstance(s[n][k], float)
