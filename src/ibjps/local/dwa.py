@@ -129,6 +129,10 @@ def trajectory_free(x0, y0, th0, v, w, dt, steps, circles, blocked, dist_lb, tf)
     return profile_free(x0, y0, th0, v, w, v, w, 0.0, 0.0, dt, steps, circles, blocked, dist_lb, tf)
 
 
+#: the step whose predicted gap, against the first step's, says how fast an evading trajectory closes in
+EVADE_EARLY = 5
+
+
 @njit(cache=True)
 def evaluate(x0, y0, th0, vs, ws, vts, wts, dv, dw, dt, steps, circles, blocked, dist_lb, tf, goal_x, goal_y,
              path_xy, path_s, weights, reach, occ_range, moving, evade, check_all, cost, gap_out, valid):
@@ -163,6 +167,8 @@ def evaluate(x0, y0, th0, vs, ws, vts, wts, dv, dw, dt, steps, circles, blocked,
         best_gap = occ_range
         dyn_hit = (steps + 1) * dt  # time of the first predicted meeting with a moving obstacle
         dyn_gap = 1e9  # smallest predicted gap to a moving obstacle (for evading)
+        gap_first = 1e9  # ... at the first step, and at step EVADE_EARLY (how fast it closes in, for evading)
+        gap_early = 1e9
         for step_k in range(steps):
             v = _toward(vs[i], vts[i], dv * step_k)
             w = _toward(ws[i], wts[i], dw * step_k)
@@ -189,6 +195,10 @@ def evaluate(x0, y0, th0, vs, ws, vts, wts, dv, dw, dt, steps, circles, blocked,
                                                                                   + 0.5 * rel)
                         if gap_q < dyn_gap:
                             dyn_gap = gap_q
+                        if step_k == 0 and gap_q < gap_first:
+                            gap_first = gap_q
+                        if step_k == EVADE_EARLY and gap_q < gap_early:
+                            gap_early = gap_q
                         if gap_q < 0.0 and dyn_hit > tk:
                             dyn_hit = tk
                             if not evade:
@@ -242,8 +252,11 @@ def evaluate(x0, y0, th0, vs, ws, vts, wts, dv, dw, dt, steps, circles, blocked,
         cost[i] = weights[0] * (weights[1] * heading + weights[2] * dgoal / reach + weights[3] * dpath / reach
                                 + weights[4] * occ)
         if evade:  # keep as far from the predicted obstacles as the window allows, and slow down: a metre
-            # per second forward is worth 0.3 m of predicted gap (the prediction is least sure far ahead)
-            cost[i] -= 1e3 * (dyn_gap - 0.3 * max(vs[i], 0.0))
+            # per second forward is worth 0.3 m of predicted gap (the prediction is least sure far ahead);
+            # and do not close in on one over the next steps (the prediction is surest there): a metre of
+            # gap lost by then costs a metre of the smallest gap
+            closing = max(0.0, gap_first - gap_early) if steps > EVADE_EARLY else 0.0
+            cost[i] -= 1e3 * (dyn_gap - 0.3 * max(vs[i], 0.0) - closing)
     order = np.argsort(cost)
     chosen = -1
     for r in range(n):
