@@ -239,3 +239,22 @@ def test_from_a_standstill_a_ramp_crosses_a_lane_before_the_obstacle_returns():
     crossing = [k for k in np.flatnonzero(window & res.valid)
                 if _poses(DWA, (2.0, 10.0, 0.0), res.samples_v[k], res.samples_w[k], n=steps)[-1][0] > 3.0]
     assert not crossing  # no constant-twist trajectory gets across
+
+
+@pytest.mark.parametrize("v0, x_line, y0", [(0.9, 3.2, 11.5), (0.6, 2.9, 11.0), (1.2, 3.2, 11.0)])
+def test_evading_an_obstacle_that_cannot_be_avoided_brakes_and_does_not_close_in(v0, x_line, y0):
+    # an obstacle coming down from the robot's left across its way, too close to stop short of or cross
+    # ahead of (its predicted radius grows): every trajectory meets it, and the robot must not drive towards
+    # it -- braking, and turning away from it, not towards it (measured before the closing-in term: it
+    # accelerated in the first case and turned left in the second)
+    lm = LocalMap(ibjps.GridMap(np.zeros((20, 20), bool)))
+    path = np.array([[2.0, 10.0], [18.0, 10.0]])
+    t = DWA.times()
+    cap = np.zeros((1, len(t), 6))
+    cap[0, :, 0] = cap[0, :, 2] = x_line
+    cap[0, :, 1] = cap[0, :, 3] = y0 - 1.2 * t
+    cap[0, :, 4] = 0.5 + 0.2 * t
+    cap[0, :, 5] = 1.2
+    res = DWA.compute(lm, (2.0, 10.0, 0.0), (v0, 0.0), (18.0, 10.0), path, moving=cap)
+    assert res.status == "evade"
+    assert res.v < v0 and res.w <= 0.0
