@@ -128,7 +128,7 @@ def test_after_waiting_for_a_shuttling_obstacle_the_robot_plans_around_its_line(
     for k in range(int(20.0 / DT)):
         nav.tracker.update(faces(ob, k * DT), k * DT)
     cx, cy = nav.grid.world_to_cell(*near)
-    assert nav._lane_cells(near)[cy, cx - 1:cx + 2].all()  # the lane covers the robot and the cells beside
+    assert nav._lane_cells()[cy, cx - 1:cx + 2].all()  # the lane covers the robot and the cells beside
     nav.t = 20.0
     assert not nav._wait_for_moving(near, True, remaining)
     nav.t = 28.1

@@ -229,7 +229,7 @@ class Navigator:
         blocked = self.local_map.blocked & ~self._transient()
         lanes_blocked = False
         if self._avoid_lanes:
-            lanes = self._lane_cells(pose)
+            lanes = self._lane_cells()
             if lanes.any() and self._plan_exists(pose, blocked | lanes, self._start_radius(True)):
                 blocked = blocked | lanes
                 lanes_blocked = True
@@ -311,10 +311,10 @@ class Navigator:
         self.reason = ""
         return True
 
-    def _lane_cells(self, pose) -> np.ndarray:
+    def _lane_cells(self) -> np.ndarray:
         """(H, W) bool: the cells any part of which lies within a shuttling obstacle's radius of its line
-        (:meth:`ObstacleTracker.lanes`), leaving out lines that hold the goal (they must be crossed) and the
-        robot's cells (it may wait close to a lane and back away from it: see :meth:`_start_radius`)."""
+        (:meth:`ObstacleTracker.lanes`), leaving out lines that hold the goal (they must be crossed). A lane
+        may cover the robot, which waits at its edge: a plan then starts outside it (:meth:`_start_radius`)."""
         mask = np.zeros(self.local_map.sensed.shape, dtype=bool)
         res = self.grid.resolution
         H, W = mask.shape
