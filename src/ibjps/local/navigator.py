@@ -227,17 +227,18 @@ class Navigator:
         from ibjps.search.presets import resolve
 
         blocked = self.local_map.blocked & ~self._transient()
-        lanes_blocked = False
+        start_radius = 2
         if self._avoid_lanes:
             lanes = self._lane_cells()
-            if lanes.any() and self._plan_exists(pose, blocked | lanes, self._start_radius(True)):
+            lane_start = self._start_radius()
+            if lanes.any() and self._plan_exists(pose, blocked | lanes, lane_start):
                 blocked = blocked | lanes
-                lanes_blocked = True
+                start_radius = lane_start
             elif around_lanes_only:
                 return False
         self._t_last_replan = self.t
         grid = self.grid.replace(blocked=blocked)
-        start = self._free_cell_near(pose[0], pose[1], blocked, self._start_radius(lanes_blocked))
+        start = self._free_cell_near(pose[0], pose[1], blocked, start_radius)
         goal = self.grid.world_to_cell(*self.goal)
         if start is None:
             self.reason = "the robot is surrounded by obstacles"
@@ -338,11 +339,10 @@ class Navigator:
             mask |= lane
         return mask
 
-    def _start_radius(self, lanes_blocked: bool) -> int:
-        """How far (cells) the start of a plan may be from the robot's cell: two cells, or, when lanes are
-        blocked, far enough to leave a lane the robot waits in (its radius and a cell's half diagonal)."""
-        if not lanes_blocked:
-            return 2
+    def _start_radius(self) -> int:
+        """How far (cells) the start of a plan with the lanes blocked may be from the robot's cell: far
+        enough to leave a lane the robot waits in (its radius and a cell's half diagonal), at least the two
+        cells of any plan."""
         r = max((lane[4] for lane in self.tracker.lanes()), default=0.0)
         return max(2, int(math.ceil(r / self.grid.resolution + SQRT1_2)) + 1)
 

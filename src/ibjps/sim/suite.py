@@ -92,7 +92,9 @@ def run_suite(n: int, seed: int = 0, controllers=("ibjps", "baseline"), workers:
     ``progress(done, total)`` is called after each run. ``oracle``: see :func:`run_one`."""
     if int(n) != n or n < 1:
         raise ValueError(f"the suite needs at least one scenario, got {n!r}")
-    tasks = [(s, c, robot, params, moving, oracle) for s in range(seed, seed + int(n)) for c in controllers]
+    # the oracle depends on the scenario, not the controller: asked once per seed, its answer copied below
+    tasks = [(s, c, robot, params, moving, oracle and k == 0) for s in range(seed, seed + int(n))
+             for k, c in enumerate(controllers)]
     rows = []
     if workers <= 1:
         for k, task in enumerate(tasks):
@@ -107,6 +109,9 @@ def run_suite(n: int, seed: int = 0, controllers=("ibjps", "baseline"), workers:
                 rows.append(row)
                 if progress:
                     progress(k + 1, len(tasks))
+    if oracle:
+        solvable = {r.seed: r.solvable for r in rows if r.solvable is not None}
+        rows = [dataclasses.replace(r, solvable=solvable[r.seed]) for r in rows]
     return rows
 
 
