@@ -334,6 +334,10 @@ def test_planner_adds_a_direction_for_bidirectional_queries():
     from ibjps.search.state import pool_shape
 
     assert pool_shape(reused._S)[0] == 1
+    n_pad = 62 * 62
+    # one-directional searches keep (stamp, forward ref) per cell: 8 bytes, not 12
+    reused.plan((0, 0), (59, 59), "jps")
+    assert reused.search_state_bytes()["per_cell_state"] == 8 * n_pad
     free = np.argwhere(~blocked)
     for k in range(60):
         (sy, sx), (gy, gx) = free[rng.integers(0, len(free), 2)]
@@ -342,3 +346,20 @@ def test_planner_adds_a_direction_for_bidirectional_queries():
         b = ibjps.Planner(grid).plan((int(sx), int(sy)), (int(gx), int(gy)), alg)
         assert a.found == b.found and a.length == pytest.approx(b.length) and a.nodes_expanded == b.nodes_expanded
     assert pool_shape(reused._S)[0] == 2
+    assert reused.search_state_bytes()["per_cell_state"] == 12 * n_pad
+
+
+def test_bidirectional_kernel_refuses_one_directional_state():
+    """Run directly on state made for one direction, the bidirectional search must refuse, not write past
+    the per-cell records."""
+    from ibjps.search import engine
+    from ibjps.search.state import STATUS_STATE_TOO_NARROW, new_state
+
+    grid = ibjps.GridMap(np.zeros((5, 5), dtype=bool))
+    planner = ibjps.Planner(grid)
+    model = planner._model(False)
+    S = new_state(7 * 7, 64, directions=1)
+    hk, wmode, wconst = ibjps.search.presets.resolve("bjps").kernel_args()
+    status = engine.search(S, model, 7, 8, 40, engine.POLICY_JUMPS, True, False, False, hk, wmode, wconst)
+    assert status == STATUS_STATE_TOO_NARROW
+    assert S[0].shape == (49, 2) and not S[0].any()  # nothing written

@@ -25,6 +25,7 @@ from ibjps.search.state import (
     C_POOL,
     S_CNT,
     STATUS_POOL_FULL,
+    STATUS_STATE_TOO_NARROW,
     grow_pool,
     new_state,
     pool_shape,
@@ -71,7 +72,8 @@ class Planner:
 
     def _grow(self, directions: int, after_full: bool = True):
         """Grow what the last query filled (x4: a query that outgrows its pool is run again, so few, large
-        steps), and give a bidirectional query its second row. (The counters, query stamp included, are
+        steps), and give a bidirectional query its second row and its per-cell backward references (a
+        Planner that only ever runs one-directional searches keeps 8 bytes per cell, not 12). (The counters, query stamp included, are
         kept: resetting the stamp would make old per-cell records look current.)"""
         ndir, cap, hcap = pool_shape(self._S)
         cnt = self._S[S_CNT]
@@ -119,6 +121,8 @@ class Planner:
             if status != STATUS_POOL_FULL:
                 break
             self._grow(directions)
+        if status == STATUS_STATE_TOO_NARROW:  # the line above the loop prevents it: a bug if seen
+            raise RuntimeError("internal error: a bidirectional search ran on one-directional search state")
         cnt = self._S[S_CNT]
         path_idx, open_idx, n_jump = engine.collect(self._S, Wp)
         found = path_idx.size > 0

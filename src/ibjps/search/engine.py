@@ -38,6 +38,7 @@ from ibjps.search.state import (
     S_PPARENT,
     STATUS_DONE,
     STATUS_POOL_FULL,
+    STATUS_STATE_TOO_NARROW,
     begin_query,
     heap_min_f,
     heap_pop,
@@ -63,8 +64,11 @@ def _expand(S, M, Wp, policy, d, slot, ix, iy, tx, ty, corner_cut, bidir, hk, wm
 def search(S, M, Wp, start, goal, policy, bidir, meet_first, corner_cut, hk, wmode, wconst):
     """Run one query between padded indices ``start`` and ``goal`` (both free, distinct).
 
-    Returns ``STATUS_DONE`` (the result, found or not, is in ``S``) or ``STATUS_POOL_FULL``.
+    Returns ``STATUS_DONE`` (the result, found or not, is in ``S``), ``STATUS_POOL_FULL``, or
+    ``STATUS_STATE_TOO_NARROW`` for a bidirectional search on one-directional state.
     """
+    if bidir and (S[S_CELLS].shape[1] < 3 or S[S_PCELL].shape[0] < 2):
+        return STATUS_STATE_TOO_NARROW  # it would write past the records: refuse instead
     begin_query(S)
     cnt = S[S_CNT]
     best = S[S_BEST]

@@ -3,8 +3,9 @@
 Every kernel works on a *padded* grid: one ring of blocked cells around the map, so a neighbour lookup never
 needs a bounds check. Cell ``(x, y)`` of the map is index ``(y + 1) * Wp + (x + 1)`` with ``Wp = width + 2``.
 
-Per cell (the only state that scales with the map: 12 bytes per cell), one int32 record
-``cells[i] = (stamp, ref_forward, ref_backward)``, so that one cache line answers everything about a cell:
+Per cell (the only state that scales with the map), one int32 record ``cells[i] = (stamp, ref_forward)``
+for a one-directional search (8 bytes per cell) and ``(stamp, ref_forward, ref_backward)`` once a
+bidirectional one has run (12 bytes), so that one cache line answers everything about a cell:
 
 * ``stamp``: the query in which the record was last written. A record whose stamp is not the current one
   is treated as empty, so starting a query costs O(1), not O(map); the array is cleared only when the
@@ -38,9 +39,11 @@ EPS = 1e-9
 
 STATUS_DONE = 0
 STATUS_POOL_FULL = 2
+#: a bidirectional search was given per-cell records without a backward reference (see :func:`grow_pool`)
+STATUS_STATE_TOO_NARROW = 3
 
 # the arrays of S
-S_CELLS = 0  # (n_cells, 3) int32: stamp, ref forward, ref backward
+S_CELLS = 0  # (n_cells, 1 + directions) int32: stamp, ref forward[, ref backward]
 S_PCELL = 1  # (2, cap) int32: node -> padded cell index
 S_PPARENT = 2  # (2, cap) int32: node -> parent slot (-1 for a root)
 S_PCLOSED = 3  # (2, cap) uint8
@@ -65,7 +68,7 @@ N_COUNTERS = 16
 def new_state(n_cells_padded: int, capacity: int, directions: int = 1):
     """Allocate the search state for a padded grid of ``n_cells_padded`` cells, with node pools and heaps of
     ``capacity`` entries for ``directions`` (1, or 2 for bidirectional searches)."""
-    cells = np.zeros((n_cells_padded, 3), dtype=np.int32)
+    cells = np.zeros((n_cells_padded, 1 + directions), dtype=np.int32)
     return ((cells,) + new_pool(capacity, capacity, directions)
             + (np.zeros(N_COUNTERS, dtype=np.int64), np.zeros(2, dtype=np.float64)))
 
@@ -91,8 +94,13 @@ def pool_shape(S) -> tuple[int, int, int]:
 
 
 def grow_pool(S, capacity: int, heap_capacity: int, directions: int):
-    """``S`` with new node pools and heaps (empty; the per-cell records are kept)."""
-    return (S[S_CELLS],) + new_pool(capacity, heap_capacity, directions) + (S[S_CNT], S[S_BEST])
+    """``S`` with new node pools and heaps (empty). The per-cell records are kept, unless ``directions`` needs
+    a column they lack: then they are allocated afresh, all zero, which reads as "empty" because the query
+    stamp (kept in the counters) is never 0 during a query."""
+    cells = S[S_CELLS]
+    if cells.shape[1] < 1 + directions:
+        cells = np.zeros((cells.shape[0], 1 + directions), dtype=np.int32)
+    return (cells,) + new_pool(capacity, heap_capacity, directions) + (S[S_CNT], S[S_BEST])
 
 
 def state_nbytes(S) -> tuple[int, int]:
@@ -123,7 +131,8 @@ def get_ref(S, d, i):
     if cells[i, 0] != cur:
         cells[i, 0] = cur
         cells[i, 1] = -1
-        cells[i, 2] = -1
+        if cells.shape[1] > 2:  # one-directional records have no backward reference
+            cells[i, 2] = -1
     return cells[i, 1 + d]
 
 
