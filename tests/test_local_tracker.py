@@ -163,3 +163,20 @@ def test_a_turning_point_the_obstacle_runs_past_is_forgotten():
     (tr,) = tracker.tracks
     assert tr.x > fake[0][0] + 0.5
     assert not [q for q in tr.turns if abs(q[0] - fake[0][0]) < 0.2]
+
+
+def test_an_obstacle_that_turns_out_of_sight_keeps_its_turning_point_when_it_comes_back():
+    """Seen only on the right half of its line (a wall hides x < 0), the obstacle is seen turning only at B,
+    and comes back into view 2 m from it. The new track must take over the lost one's line and turning
+    point (it was seen over that stretch), so sightings of the turn at B add up -- else every pass starts
+    afresh, the turn is never confirmed, and the prediction runs on through where it always turns."""
+    ob = MovingObstacle((-2.0, 0.0), (2.0, 0.0), 1.0, 0.3)
+    tracker = ObstacleTracker()
+    seen_b = []
+    for k in range(int(round(30.0 / DT)) + 1):
+        t = k * DT
+        visible = ob.position(t)[0] > 0.0
+        tracks = tracker.update(faces(ob, t) if visible else np.empty((0, 2)), t)
+        for tr in tracks:
+            seen_b += [n for qx, qy, n in tr.turns if abs(qx - 2.0) < 0.5]
+    assert max(seen_b) >= 3  # passes at B: t = 4, 12, 20, 28 s

@@ -141,13 +141,16 @@ class ObstacleTracker:
         return new
 
     def _revive(self, tr: Track) -> Track:
-        """A new track on the line of a recently lost one (within TURN_LATERAL_M of it, and within its
-        turning points give or take a metre) takes over its line and turning points."""
+        """A new track on the line of a recently lost one (within TURN_LATERAL_M of it, and within the
+        stretch of the line where it was seen -- its turning points and its last centroids -- give or take a
+        metre) takes over its line and turning points. The centroids count too: an obstacle that turns
+        out of sight at one end is seen turning only at the other, and comes back into view far from it."""
         for k, old in enumerate(self.lost):
             ax, ay = old.axis
             if abs((tr.x - old.x) * ay - (tr.y - old.y) * ax) > TURN_LATERAL_M:
                 continue
-            along = [(q[0] - tr.x) * ax + (q[1] - tr.y) * ay for q in old.turns] or [0.0]
+            seen = [(q[0], q[1]) for q in old.turns] + [(h[1], h[2]) for h in old.history]
+            along = [(qx - tr.x) * ax + (qy - tr.y) * ay for qx, qy in seen] or [0.0]
             if min(along) > 1.0 or max(along) < -1.0:
                 continue
             tr.axis, tr.line_known, tr.turns = old.axis, True, list(old.turns)
