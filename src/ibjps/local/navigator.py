@@ -466,7 +466,9 @@ class Navigator:
         j_max = min(len(s) - 1, int(np.searchsorted(s, s[self._i] + look)))
         blocked, _ = self.local_map.arrays()
         res = self.grid.resolution
-        need = self.robot.outer_radius_m / res
+        # the DWA's collision radius (safety margin included): a goal seen only past a corner the DWA keeps
+        # farther from would aim the robot at that corner, where it can only creep
+        need = (self.robot.outer_radius_m + self.params.safety_margin) / res
         a = self.local_map.to_grid([[x, y]])[0]
         g = self.local_map.to_grid(pts[self._i:j_max + 1])
         for k in range(len(g) - 1, 0, -1):
