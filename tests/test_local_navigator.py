@@ -3,6 +3,7 @@
 import math
 
 import numpy as np
+import pytest
 
 import ibjps
 from ibjps.local import LocalMap, Navigator, densify
@@ -185,3 +186,18 @@ def test_the_local_goal_keeps_the_dwa_margin_so_a_robot_beside_a_corner_gets_rou
     assert segment_clearance(blocked, a[0], a[1], b[0], b[1], 10.0) * grid.resolution >= radius - 1e-9
     r = simulate(World(grid), pose, goal, navigator=Navigator(grid), max_time_s=30.0)
     assert r.outcome == "reached" and r.min_clearance_m >= nav.params.safety_margin - 1e-9
+
+
+def test_wall_distance_reaches_the_known_wall_never_short_of_it():
+    b = np.zeros((10, 20), bool)
+    b[:, 12] = True  # a wall whose face is at x = 12 m (1 m cells)
+    grid = ibjps.GridMap(b)
+    nav = Navigator(grid)
+    for x0 in (3.3, 7.9, 11.6):
+        d = nav._wall_distance(x0, 5.5, 1.0, 0.0, 20.0)
+        assert 12.0 - x0 - 1e-9 <= d <= 12.0 - x0 + 0.25 + 1e-9
+    assert nav._wall_distance(3.3, 5.5, -1.0, 0.0, 2.0) == 2.0  # nothing within reach that way
+    assert nav._wall_distance(3.3, 5.5, -1.0, 0.0, 20.0) == pytest.approx(3.3, abs=0.25 + 1e-9)  # the map edge
+    assert nav._wall_distance(12.5, 5.5, 1.0, 0.0, 5.0) == 5.0  # starting in a wall: no bound
+    nav.local_map.mark_points([[9.5, 5.5]])  # a sensed cell may be a moving obstacle's own: not a wall here
+    assert nav._wall_distance(7.9, 5.5, 1.0, 0.0, 20.0) >= 12.0 - 7.9 - 1e-9

@@ -180,3 +180,32 @@ def test_an_obstacle_that_turns_out_of_sight_keeps_its_turning_point_when_it_com
         for tr in tracks:
             seen_b += [n for qx, qy, n in tr.turns if abs(qx - 2.0) < 0.5]
     assert max(seen_b) >= 3  # passes at B: t = 4, 12, 20, 28 s
+
+
+def test_a_wall_on_its_line_bounds_the_prediction():
+    """An obstacle's centroid is inside its body, which cannot enter a wall: along its line the prediction
+    stops at the wall, whether or not a turning point is known, and a turning point recorded beyond the
+    wall (it must be wrong) no longer tells when it comes back."""
+    ob = MovingObstacle((-3.0, 0.0), (3.0, 0.0), 1.0, 0.3)
+    tr = watch(ob, 2.0).tracks[0]  # moving +x from about x = -1, no turn seen yet
+    wall_x = tr.x + 0.8
+
+    def wall_distance(x, y, ux, uy, max_m):
+        if ux > 1e-9:
+            return min(max_m, max(0.0, (wall_x - x) / ux))
+        return max_m
+
+    times = [0.5, 1.0, 2.0]
+    free = predict([tr], times, 0.0)[0]
+    walled = predict([tr], times, 0.0, wall_distance)[0]
+    assert free[-1, 2] > wall_x + 1.0  # unbounded, it would run on through the wall
+    assert np.all(walled[:, 2] <= wall_x + 1e-9) and np.all(walled[:, 0] == free[:, 0])
+    # a (wrong) turning point 2 m ahead, past the wall: it may now turn at any moment, so it may be back
+    tr.turns = [(tr.x + 2.0, tr.y, 5)]
+    known = predict([tr], times, 0.0)[0]
+    walled = predict([tr], times, 0.0, wall_distance)[0]
+    assert known[0, 0] > tr.x  # trusting the turning point, it was surely ahead half a second from now
+    assert walled[0, 0] < tr.x and np.all(walled[:, 2] <= wall_x + 1e-9)
+    # no wall within reach: a turning point beyond the horizon is kept
+    far = predict([tr], times, 0.0, lambda x, y, ux, uy, max_m: max_m)[0]
+    assert np.array_equal(far, known)
