@@ -3,7 +3,6 @@
 import math
 
 import numpy as np
-import pytest
 
 import ibjps
 from ibjps.local import LocalMap, Navigator, densify
@@ -166,38 +165,3 @@ def test_the_robot_gets_across_a_lane_an_obstacle_shuttles_along_wall_to_wall():
                          max_time_s=40.0)
             outcomes.append(r.outcome)
         assert outcomes == ["reached", "timeout"], (phase, outcomes)
-
-
-def test_the_local_goal_keeps_the_dwa_margin_so_a_robot_beside_a_corner_gets_round_it():
-    """Beside the end of a wall (complex30, the corner at (9, 21)), the farthest path point in sight must be
-    in sight with the DWA's collision radius, safety margin included. Seen with the bare radius, the goal
-    lay past the corner; aiming at it, every trajectory faster than a crawl came within the margin, and the
-    robot crept for the rest of the run (seed 1013 of the suite)."""
-    from ibjps.local.costmap import segment_clearance
-
-    grid = ibjps.maps.bundled("complex30")
-    nav = Navigator(grid)
-    pose, goal = (9.31, 21.2, -1.98), (8.5, 15.5)
-    assert nav.set_goal(goal, pose)
-    _, _, lg = nav._local_goal(pose[0], pose[1])
-    a, b = nav.local_map.to_grid([pose[:2], lg])
-    blocked, _ = nav.local_map.arrays()
-    radius = nav.dwa.circles[0, 2]
-    assert segment_clearance(blocked, a[0], a[1], b[0], b[1], 10.0) * grid.resolution >= radius - 1e-9
-    r = simulate(World(grid), pose, goal, navigator=Navigator(grid), max_time_s=30.0)
-    assert r.outcome == "reached" and r.min_clearance_m >= nav.params.safety_margin - 1e-9
-
-
-def test_wall_distance_reaches_the_known_wall_never_short_of_it():
-    b = np.zeros((10, 20), bool)
-    b[:, 12] = True  # a wall whose face is at x = 12 m (1 m cells)
-    grid = ibjps.GridMap(b)
-    nav = Navigator(grid)
-    for x0 in (3.3, 7.9, 11.6):
-        d = nav._wall_distance(x0, 5.5, 1.0, 0.0, 20.0)
-        assert 12.0 - x0 - 1e-9 <= d <= 12.0 - x0 + 0.25 + 1e-9
-    assert nav._wall_distance(3.3, 5.5, -1.0, 0.0, 2.0) == 2.0  # nothing within reach that way
-    assert nav._wall_distance(3.3, 5.5, -1.0, 0.0, 20.0) == pytest.approx(3.3, abs=0.25 + 1e-9)  # the map edge
-    assert nav._wall_distance(12.5, 5.5, 1.0, 0.0, 5.0) == 5.0  # starting in a wall: no bound
-    nav.local_map.mark_points([[9.5, 5.5]])  # a sensed cell may be a moving obstacle's own: not a wall here
-    assert nav._wall_distance(7.9, 5.5, 1.0, 0.0, 20.0) >= 12.0 - 7.9 - 1e-9

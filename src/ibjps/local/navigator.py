@@ -408,23 +408,6 @@ class Navigator:
         mask[cells[near.any(axis=1), 0], cells[near.any(axis=1), 1]] = True
         return [tr for tr, keep in zip(tracks, near.any(axis=0), strict=True) if keep], mask
 
-    def _wall_distance(self, x: float, y: float, ux: float, uy: float, max_m: float) -> float:
-        """How far (m, at most ``max_m``) the point (x, y) may go in the unit direction (ux, uy) before it
-        enters a blocked cell of the *known* map (the one planned on: sensed cells may be a moving
-        obstacle's own, or stale). Marched in quarter cells, so it may overshoot a wall's face by that much,
-        never undershoot it; ``max_m`` when the point itself is in a wall."""
-        step = 0.25 * self.grid.resolution
-        s = np.arange(0.0, max_m + step, step)
-        g = np.floor(self.local_map.to_grid(np.stack([x + ux * s, y + uy * s], axis=1)) + 0.5).astype(np.int64)
-        H, W = self.local_map.static_blocked.shape
-        out = (g[:, 0] < 0) | (g[:, 1] < 0) | (g[:, 0] >= W) | (g[:, 1] >= H)
-        hit = out.copy()
-        inside = ~out
-        hit[inside] = self.local_map.static_blocked[g[inside, 1], g[inside, 0]]
-        if hit[0] or not hit.any():  # starting in a wall (a centroid off by a little): no bound known
-            return max_m
-        return float(s[int(np.argmax(hit))])
-
     def _transient(self) -> np.ndarray:
         """(H, W) bool: sensed cells that hold a tracked moving obstacle (see :meth:`_moving_obstacles`). They
         do not trigger a replan and are not planned around (the DWA waits for them to pass)."""
@@ -483,9 +466,7 @@ class Navigator:
         j_max = min(len(s) - 1, int(np.searchsorted(s, s[self._i] + look)))
         blocked, _ = self.local_map.arrays()
         res = self.grid.resolution
-        # the DWA's collision radius (safety margin included): a goal seen only past a corner the DWA keeps
-        # farther from would aim the robot at that corner, where it can only creep
-        need = (self.robot.outer_radius_m + self.params.safety_margin) / res
+        need = self.robot.outer_radius_m / res
         a = self.local_map.to_grid([[x, y]])[0]
         g = self.local_map.to_grid(pts[self._i:j_max + 1])
         for k in range(len(g) - 1, 0, -1):
@@ -579,7 +560,7 @@ class Navigator:
             near = np.hypot(cells[:, 1] - g[0], cells[:, 0] - g[1]) <= reach
             exclude = np.zeros_like(transient)
             exclude[cells[near, 0], cells[near, 1]] = True
-        predicted = predict(moving, self.dwa.times(), p.moving_uncertainty, self._wall_distance)
+        predicted = predict(moving, self.dwa.times(), p.moving_uncertainty)
         res = self.dwa.compute(self.local_map, pose, velocity, local_goal, seg, moving=predicted, exclude=exclude)
         if (res.status == "ok" and abs(res.v) < 0.02 and abs(res.w) < 0.02 and abs(velocity[0]) < 0.05
                 and math.hypot(local_goal[0] - x, local_goal[1] - y) > p.xy_goal_tolerance):

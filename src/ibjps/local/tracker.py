@@ -141,16 +141,13 @@ class ObstacleTracker:
         return new
 
     def _revive(self, tr: Track) -> Track:
-        """A new track on the line of a recently lost one (within TURN_LATERAL_M of it, and within the
-        stretch of the line where it was seen -- its turning points and its last centroids -- give or take a
-        metre) takes over its line and turning points. The centroids count too: an obstacle that turns
-        out of sight at one end is seen turning only at the other, and comes back into view far from it."""
+        """A new track on the line of a recently lost one (within TURN_LATERAL_M of it, and within its
+        turning points give or take a metre) takes over its line and turning points."""
         for k, old in enumerate(self.lost):
             ax, ay = old.axis
             if abs((tr.x - old.x) * ay - (tr.y - old.y) * ax) > TURN_LATERAL_M:
                 continue
-            seen = [(q[0], q[1]) for q in old.turns] + [(h[1], h[2]) for h in old.history]
-            along = [(qx - tr.x) * ax + (qy - tr.y) * ay for qx, qy in seen] or [0.0]
+            along = [(q[0] - tr.x) * ax + (q[1] - tr.y) * ay for q in old.turns] or [0.0]
             if min(along) > 1.0 or max(along) < -1.0:
                 continue
             tr.axis, tr.line_known, tr.turns = old.axis, True, list(old.turns)
@@ -310,16 +307,10 @@ def _turn_range(L_lo: float, L_hi: float, ahead: float, behind: float) -> tuple[
     return lo, hi
 
 
-def predict(tracks, times, growth: float, wall_distance=None) -> np.ndarray:
+def predict(tracks, times, growth: float) -> np.ndarray:
     """(K, len(times), 6) capsules ``[ax, ay, bx, by, radius, speed]``: where each track may be at each of
     ``times`` (s from now) -- within ``radius`` of the segment a-b -- and the speed bound of its points
-    (see the module doc). ``growth`` x speed per second is added to the radius (it may also turn aside).
-
-    ``wall_distance(x, y, ux, uy, max_m)``, when given, is how far (m, at most ``max_m``) the point may go in
-    the direction (ux, uy) before it enters a wall. An obstacle's centroid lies inside its body, which
-    cannot enter a wall: along its line the prediction stops there, whether a turning point is known or
-    not. Only walls that are surely there should count (the known map): a wall wrongly assumed would
-    make the robot expect a turn that never comes."""
+    (see the module doc). ``growth`` x speed per second is added to the radius (it may also turn aside)."""
     times = np.asarray(times, dtype=float).reshape(-1)
     out = np.zeros((len(tracks), len(times), 6))
     for k, tr in enumerate(tracks):
@@ -358,24 +349,12 @@ def predict(tracks, times, growth: float, wall_distance=None) -> np.ndarray:
                 ahead = min(ahead, max(0.0, along + TURN_MARGIN_M))
             else:
                 behind = min(behind, max(0.0, TURN_MARGIN_M - along))
-        # a wall on its line bounds it too. A turning point recorded beyond a wall was wrong: then where it
-        # turns is unknown (it may turn back at any moment), only that it is before the wall
-        wall_ahead = wall_behind = math.inf
-        if wall_distance is not None and len(times):
-            reach = s * float(np.max(times))
-            wall_ahead = wall_distance(tr.x, tr.y, ux, uy, reach)
-            wall_behind = wall_distance(tr.x, tr.y, -ux, -uy, reach)
-            if wall_ahead < min(ahead, reach):  # (a wall within reach: not just the end of the search)
-                ahead = math.inf
-            if wall_behind < min(behind, reach):
-                behind = math.inf
         for i, t in enumerate(times):
             L = s * t
             if either_way:
                 lo, hi = -min(L, behind), min(L, ahead)
             else:
                 lo, hi = _turn_range(SPEED_TOLERANCE * L, L, ahead, behind)
-            hi, lo = min(hi, wall_ahead), max(lo, -wall_behind)
             out[k, i] = (tr.x + lo * ux, tr.y + lo * uy, tr.x + hi * ux, tr.y + hi * uy,
                          tr.radius + growth * s * t, s)
     return out
