@@ -73,8 +73,9 @@ class Planner:
     def _grow(self, directions: int, after_full: bool = True):
         """Grow what the last query filled (x4: a query that outgrows its pool is run again, so few, large
         steps), and give a bidirectional query its second row and its per-cell backward references (a
-        Planner that only ever runs one-directional searches keeps 8 bytes per cell, not 12). (The counters, query stamp included, are
-        kept: resetting the stamp would make old per-cell records look current.)"""
+        Planner that only ever runs one-directional searches keeps 8 bytes per cell, not 12). (The
+        counters, query stamp included, are kept: resetting the stamp would make old per-cell records look
+        current.)"""
         ndir, cap, hcap = pool_shape(self._S)
         cnt = self._S[S_CNT]
         if after_full and any(cnt[C_POOL + d] >= cap for d in range(ndir)):
