@@ -492,8 +492,8 @@ class DWAPlanner:
         vt = v if vt is None else vt
         wt = w if wt is None else wt
         out = [tuple(float(c) for c in pose)]
-        for k in range(p.sim_steps):
-            vk = v + float(np.clip(vt - v, -r.acc_lim_x * dt * k, r.acc_lim_x * dt * k))
-            wk = w + float(np.clip(wt - w, -r.acc_lim_theta * dt * k, r.acc_lim_theta * dt * k))
+        for k in range(p.sim_steps):  # the same profile as the compiled roll-out, by the same function
+            vk = float(_toward(float(v), float(vt), r.acc_lim_x * dt * k))
+            wk = float(_toward(float(w), float(wt), r.acc_lim_theta * dt * k))
             out.append(self.robot.integrate(out[-1], vk, wk, dt))
         return np.array(out)

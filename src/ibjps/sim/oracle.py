@@ -54,14 +54,13 @@ def earliest_arrival(world, start_xy, goal_xy, *, radius_m: float, v_max: float,
     pts = np.stack([wx.ravel(), wy.ravel()], axis=1)
     static_free = (world.truth.clearance(pts, cap_m=r_eff + 1.0) >= r_eff).reshape(ny, nx)
 
-    def nearest(xy):
-        d = np.hypot(wx - xy[0], wy - xy[1])
-        return d
+    def distance_from(xy):
+        return np.hypot(wx - xy[0], wy - xy[1])
 
-    d_start = nearest(start_xy)
+    d_start = distance_from(start_xy)
     reach = np.zeros((ny, nx), dtype=bool)
     reach[np.unravel_index(np.argmin(d_start), d_start.shape)] = True
-    goal_zone = nearest(goal_xy) <= goal_tolerance_m + slack
+    goal_zone = distance_from(goal_xy) <= goal_tolerance_m + slack
     if (reach & goal_zone).any():
         return 0.0
     structure = np.ones((3, 3), dtype=bool)
@@ -73,7 +72,7 @@ def earliest_arrival(world, start_xy, goal_xy, *, radius_m: float, v_max: float,
         for ob in world.moving:
             mx, my = ob.position(t)
             h = ob.half_size_m
-            # distance from each point to the square; only a window around it can be within r_eff
+            # distance from every sample point to the obstacle's square (the whole grid: maps are small)
             dx = np.maximum(np.abs(wx - mx) - h, 0.0)
             dy = np.maximum(np.abs(wy - my) - h, 0.0)
             free &= np.hypot(dx, dy) >= r_eff
