@@ -165,3 +165,17 @@ def test_the_robot_gets_across_a_lane_an_obstacle_shuttles_along_wall_to_wall():
                          max_time_s=40.0)
             outcomes.append(r.outcome)
         assert outcomes == ["reached", "timeout"], (phase, outcomes)
+
+
+def test_stopped_at_a_corner_beside_a_moving_obstacle_the_watchdog_still_runs():
+    # found in the suite (seed 5084): the robot stopped 0.30 m below a wall's corner, facing past it, where
+    # every trajectory forward grazes its safety margin, while an obstacle shuttled by 1.9 m away. Waiting
+    # for a moving obstacle restarts the watchdog, so it stood there until the timeout (190 s). Now only a
+    # moving obstacle that holds the robot up counts; here none does, and the recoveries free it
+    from ibjps import maps
+    from ibjps.sim.world import MovingObstacle
+
+    ob = MovingObstacle((37.42, 22.72), (43.54, 21.70), 1.29, 0.31, 1.12)
+    world = World(maps.bundled("complex50"), np.empty((0, 2), np.int64), (ob,))
+    r = simulate(world, (43.0615, 23.6973, 2.6597), (41.5, 28.5), max_time_s=40.0)
+    assert r.outcome == "reached", (r.outcome, r.reason, r.travelled_m)

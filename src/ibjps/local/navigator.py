@@ -17,7 +17,8 @@ Per control step (:meth:`Navigator.step`):
 5. a watchdog turns "no movement for ``oscillation_timeout``" or "no valid trajectory for
    ``controller_patience``" into recovery behaviours (clear far sensed obstacles and replan, rotate in
    place, back off, clear all and replan); after ``max_recoveries`` of them in a row without progress the
-   goal fails. Waiting for a moving obstacle to pass does not count; but after ``moving_wait_timeout``
+   goal fails. Waiting for a moving obstacle to pass does not count (while one holds the robot up: with
+   every moving obstacle left out the DWA would drive); but after ``moving_wait_timeout``
    of waiting without progress the path is re-planned around the lines the obstacles were seen shuttling
    along, when there is a way round.
 
@@ -573,7 +574,15 @@ class Navigator:
                 res = alt
         moving_near = bool(len(predicted)) and np.min(np.hypot(predicted[:, 0, 0] - x, predicted[:, 0, 1] - y)) <= (
             self.dwa.reach + 1.0)
-        if moving_near:
+        held = moving_near
+        if held and abs(res.v) < 0.05 and abs(velocity[0]) < 0.05:
+            # stopped beside a moving obstacle: held up by it only if, with every moving obstacle left out
+            # (predictions and cells), the robot could drive. If not, it is stuck on the static map (say,
+            # against a corner) and the watchdog must run, or it would wait there for ever
+            alone = self._unstall.compute(self.local_map, pose, velocity, local_goal, seg, moving=None,
+                                          exclude=transient)
+            held = alone.status == "ok" and abs(alone.v) >= 0.02
+        if held:
             # waiting for a moving obstacle to pass is not being stuck: the watchdog starts afresh
             self._t_progress = self.t
             self._t_no_traj = None
