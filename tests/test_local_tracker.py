@@ -79,13 +79,14 @@ def test_before_a_turning_point_is_known_the_prediction_reaches_back():
 
 @settings(max_examples=25, deadline=None)
 @given(st.floats(1.5, 4.0), st.floats(0.3, 1.5), st.floats(0.2, 0.35), st.floats(0.0, 1.0),
-       st.floats(0.0, math.pi))
-def test_the_prediction_covers_a_shuttling_obstacle(length, speed, half, when, angle):
+       st.floats(0.0, math.pi), st.sampled_from([1.3, 4.3]))
+def test_the_prediction_covers_a_shuttling_obstacle(length, speed, half, when, angle, cycles):
     a = (-0.5 * length * math.cos(angle), -0.5 * length * math.sin(angle))
     b = (-a[0], -a[1])
     ob = MovingObstacle(a, b, speed, half)
     cycle = 2 * length / speed
-    t0 = 1.3 * cycle + when * cycle  # both ends seen, then anywhere in a cycle (turns included)
+    # both ends seen (1.3 cycles), or seen often enough to be settled (4.3), then anywhere in a cycle
+    t0 = cycles * cycle + when * cycle
     tracker = watch(ob, t0)
     (tr,) = tracker.tracks
     times = np.arange(1, 41) * DT  # the DWA's 2 s horizon
@@ -129,19 +130,21 @@ def test_a_track_lost_and_seen_again_on_its_line_keeps_what_it_learnt():
     assert not tracker.lanes()
 
 
-def test_a_turning_point_bounds_the_prediction_once_seen_twice():
-    # shuttling -2 <-> 2 m at 1 m/s (8 s a cycle); at 1 m from B heading for it, 2 s ahead
+def test_a_turning_point_bounds_the_prediction_once_seen_twice_and_tighter_once_settled():
+    # shuttling -2 <-> 2 m at 1 m/s (8 s a cycle); at 1 m from B heading for it, 2 s and 1.5 s ahead
     ob = MovingObstacle((-2.0, 0.0), (2.0, 0.0), 1.0, 0.3)
-    for t0, seen_at_b in ((11.0, 1), (19.0, 2)):
+    for t0, seen_at_b in ((11.0, 1), (19.0, 2), (35.0, 4)):
         tr = watch(ob, t0).tracks[0]
         b = [q for q in tr.turns if q[0] > 1.0]
         assert len(b) == 1 and b[0][2] == seen_at_b
-        cap = predict([tr], [2.0], 0.0)[0, 0]
-        far = max(cap[0], cap[2])
+        cap = predict([tr], [2.0, 1.5], 0.0)[0]
+        far = np.maximum(cap[:, 0], cap[:, 2])
         if seen_at_b == 1:  # once may be a centroid jump: it may run on past B
-            assert far >= tr.x + 2.0 * cap[5] * 0.999
-        else:  # twice: it turns at B (give or take TURN_MARGIN_M)
-            assert far <= b[0][0] + 0.3 + 1e-9
+            assert far[0] >= tr.x + 2.0 * cap[0, 5] * 0.999
+        elif seen_at_b == 2:  # twice: it turns at B, give or take TURN_MARGIN_M (and it may be slower)
+            assert far.max() <= b[0][0] + 0.3 + 1e-9 and far[1] > b[0][0] + 0.25
+        else:  # settled: it turns within TURN_SETTLED_MARGIN_M of B, at nearly its speed
+            assert far.max() <= b[0][0] + 0.1 + 1e-9
 
 
 def test_a_turning_point_the_obstacle_runs_past_is_forgotten():

@@ -13,7 +13,9 @@ is moving away, and the obstacle turns and comes back. So a track keeps its rece
 where it was seen turning back along its line of motion, and its position ``t`` seconds ahead is predicted as
 an interval of its line (a capsule): at constant speed to a known turning point, back from there; where no
 turning point is known ahead, the obstacle may turn back at any moment, so the interval reaches back as far
-as it reaches forward (bounded by a known turning point behind). The radius grows with the time ahead.
+as it reaches forward (bounded by a known turning point behind). The radius grows with the time ahead. The
+more often an obstacle has been seen turning at a point, the less slack the prediction leaves there (see
+TURN_SETTLED).
 """
 
 from __future__ import annotations
@@ -265,6 +267,11 @@ TURN_PASSED_M = 0.5
 #: an obstacle it expects to turn is hit when it does not
 TURN_CONFIRM = 2
 
+#: a turning point seen this many times is settled: the obstacle has shown where it turns and how fast it
+#: runs, so the prediction narrows to TURN_SETTLED_MARGIN_M beyond it and SETTLED_SPEED_TOLERANCE of its
+#: speed while it runs between two settled points (a robot waiting at a lane sees the gap it can cross)
+TURN_SETTLED, TURN_SETTLED_MARGIN_M, SETTLED_SPEED_TOLERANCE = 4, 0.1, 0.9
+
 
 def _interval(L: float, ahead: float, behind: float) -> tuple[float, float]:
     """Where along its line (0 = now, + = its direction) an obstacle that has covered the distance ``L`` may
@@ -282,17 +289,19 @@ def _interval(L: float, ahead: float, behind: float) -> tuple[float, float]:
     return pos, pos
 
 
-def _turn_range(L_lo: float, L_hi: float, ahead: float, behind: float) -> tuple[float, float]:
+def _turn_range(L_lo: float, L_hi: float, ahead: float, behind: float, margin_ahead: float = TURN_MARGIN_M,
+                margin_behind: float = TURN_MARGIN_M) -> tuple[float, float]:
     """The union of :func:`_interval` over covered distances from ``L_lo`` to ``L_hi`` (its speed is not
-    exactly known) and over turning points anywhere within ``TURN_MARGIN_M`` of the recorded ones (a
-    recorded point is a centroid, which jumps when the faces the laser sees change): the ends, and every
-    turn reached in between, for the nearest, middle and farthest turning points."""
-    def spread(d):
-        return [d] if math.isinf(d) else [max(0.0, d - 2 * TURN_MARGIN_M), max(0.0, d - TURN_MARGIN_M), d]
+    exactly known) and over turning points anywhere within ``margin_ahead`` / ``margin_behind`` of the
+    recorded ones (a recorded point is a centroid, which jumps when the faces the laser sees change; the
+    distances given include the margin): the ends, and every turn reached in between, for the nearest,
+    middle and farthest turning points."""
+    def spread(d, m):
+        return [d] if math.isinf(d) else [max(0.0, d - 2 * m), max(0.0, d - m), d]
 
     lo, hi = math.inf, -math.inf
-    for A in spread(ahead):
-        for B in spread(behind):
+    for A in spread(ahead, margin_ahead):
+        for B in spread(behind, margin_behind):
             cands = [L_lo, L_hi]
             if not math.isinf(A):  # it turns at L = A, then (both points known) every A + B after
                 step = math.inf if math.isinf(B) else max(A + B, 1e-3)
@@ -341,20 +350,25 @@ def predict(tracks, times, growth: float) -> np.ndarray:
         mx = sum(h[1] for h in tr.history) / len(tr.history)
         my = sum(h[2] for h in tr.history) / len(tr.history)
         ahead = behind = math.inf
+        m_ahead = m_behind = TURN_MARGIN_M
         for qx, qy, seen in tr.turns:
             if seen < TURN_CONFIRM or abs((qx - tr.x) * uy - (qy - tr.y) * ux) > TURN_LATERAL_M:
                 continue
             along = (qx - tr.x) * ux + (qy - tr.y) * uy
+            m = TURN_SETTLED_MARGIN_M if seen >= TURN_SETTLED else TURN_MARGIN_M
             if (qx - mx) * ux + (qy - my) * uy > 0:
-                ahead = min(ahead, max(0.0, along + TURN_MARGIN_M))
-            else:
-                behind = min(behind, max(0.0, TURN_MARGIN_M - along))
+                if max(0.0, along + m) < ahead:
+                    ahead, m_ahead = max(0.0, along + m), m
+            elif max(0.0, m - along) < behind:
+                behind, m_behind = max(0.0, m - along), m
+        settled = m_ahead == m_behind == TURN_SETTLED_MARGIN_M and not math.isinf(ahead) and not math.isinf(behind)
+        tolerance = SETTLED_SPEED_TOLERANCE if settled else SPEED_TOLERANCE
         for i, t in enumerate(times):
             L = s * t
             if either_way:
                 lo, hi = -min(L, behind), min(L, ahead)
             else:
-                lo, hi = _turn_range(SPEED_TOLERANCE * L, L, ahead, behind)
+                lo, hi = _turn_range(tolerance * L, L, ahead, behind, m_ahead, m_behind)
             out[k, i] = (tr.x + lo * ux, tr.y + lo * uy, tr.x + hi * ux, tr.y + hi * uy,
                          tr.radius + growth * s * t, s)
     return out
