@@ -361,8 +361,8 @@ def predict(tracks, times, growth: float) -> np.ndarray:
                     ahead, m_ahead = max(0.0, along + m), m
             elif max(0.0, m - along) < behind:
                 behind, m_behind = max(0.0, m - along), m
-        settled = m_ahead == m_behind == TURN_SETTLED_MARGIN_M and not math.isinf(ahead) and not math.isinf(behind)
-        tolerance = SETTLED_SPEED_TOLERANCE if settled else SPEED_TOLERANCE
+        # a margin is the settled one only where a settled point was found, so this is "both ends settled"
+        tolerance = SETTLED_SPEED_TOLERANCE if m_ahead == m_behind == TURN_SETTLED_MARGIN_M else SPEED_TOLERANCE
         for i, t in enumerate(times):
             L = s * t
             if either_way:
