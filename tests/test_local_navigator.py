@@ -179,3 +179,29 @@ def test_stopped_at_a_corner_beside_a_moving_obstacle_the_watchdog_still_runs():
     world = World(maps.bundled("complex50"), np.empty((0, 2), np.int64), (ob,))
     r = simulate(world, (43.0615, 23.6973, 2.6597), (41.5, 28.5), max_time_s=40.0)
     assert r.outcome == "reached", (r.outcome, r.reason, r.travelled_m)
+
+
+def test_passing_a_blind_side_street_the_robot_slows_down_enough_to_stop():
+    # complex50's corridor at y = 45.5 runs under a wall block (x 25-30, y 46-48); a side street at x = 24
+    # crosses it just past the block's end. An obstacle shuttles down the street, hidden by the block until
+    # it comes out (seed 9089 of the suite: at full speed the robot first saw it 2.3 m away and ran into it)
+    from ibjps import maps
+    from ibjps.local.params import DWAParams
+    from ibjps.sim.world import MovingObstacle
+
+    grid = maps.bundled("complex50")
+    blind = {}
+    for name, params in (("limited", DWAParams()), ("unlimited", DWAParams(occluded_obstacle_vel=0.0))):
+        for phase in (1.5, 2.5):
+            ob = MovingObstacle((24.0, 48.6), (24.0, 44.3), 1.2, 0.25, phase)
+            world = World(grid, np.empty((0, 2), np.int64), (ob,))
+            r = simulate(world, (33.5, 45.5, math.pi), (17.5, 45.5), params=params, max_time_s=73.0)
+            corner = (r.x > 25.0) & (r.x < 26.0) & (np.abs(r.y - 45.5) < 0.6)
+            blind[name, phase] = (r.outcome, r.robot_at_fault, float(np.max(np.abs(r.v[corner]), initial=0.0)))
+    # without the limit the robot passes the corner at full speed and runs into the obstacle
+    assert blind["unlimited", 2.5][:2] == ("collision", True), blind
+    assert blind["unlimited", 2.5][2] > 1.4, blind
+    # with it, the robot gets through both times; where it came past the block's end, it came slowly
+    assert [blind["limited", phase][0] for phase in (1.5, 2.5)] == ["reached", "reached"], blind
+    assert 0.0 < blind["limited", 1.5][2] < 1.2, blind
+

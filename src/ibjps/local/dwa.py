@@ -344,13 +344,17 @@ class DWAPlanner:
             w_lo = w_hi = max(-r.max_vel_theta, min(r.max_vel_theta, w0))
         return v_lo, v_hi, w_lo, w_hi
 
-    def samples(self, v0: float, w0: float, v_min: float | None = None) -> tuple[np.ndarray, np.ndarray, tuple]:
+    def samples(self, v0: float, w0: float, v_min: float | None = None,
+                v_cap: float | None = None) -> tuple[np.ndarray, np.ndarray, tuple]:
         """The (v, w) samples of the window that the wheels can drive (flat arrays) and the window
-        (``v_min`` lowers its linear bound, for backing away from a moving obstacle)."""
+        (``v_min`` lowers its linear bound, for backing away from a moving obstacle; ``v_cap`` lowers its upper
+        bound, never below what braking at the limit reaches)."""
         p = self.params
         win = self.window(v0, w0)
         if v_min is not None:
             win = (min(win[0], v_min), *win[1:])
+        if v_cap is not None:
+            win = (win[0], max(win[0], min(win[1], v_cap)), *win[2:])
         v_lo, v_hi, w_lo, w_hi = win
         vs = np.linspace(v_lo, v_hi, p.vx_samples)
         ws = np.linspace(w_lo, w_hi, p.vth_samples)
@@ -365,10 +369,10 @@ class DWAPlanner:
             ok = np.ones(V.shape, dtype=bool)
         return np.ascontiguousarray(V[ok]), np.ascontiguousarray(W[ok]), win
 
-    def ramp_samples(self, v0: float, w0: float, v_min: float | None = None):
+    def ramp_samples(self, v0: float, w0: float, v_min: float | None = None, v_cap: float | None = None):
         """``(commands_v, commands_w, targets_v, targets_w)`` of the ramp samples: ``ramp_vx_samples x
         ramp_vth_samples`` targets over the whole velocity range (forward speeds from ``min_vel_x``, or
-        ``v_min`` when given, to ``max_vel_x``), each commanded as the window's edge towards it (one period
+        ``v_min`` when given, to ``max_vel_x`` or ``v_cap``), each commanded as the window's edge towards it (one period
         of full acceleration on each axis). Targets the window already reaches are window samples and
         left out, and so are targets the wheels cannot follow to: the twists on the way stay inside the box
         spanned by command and target, so its corners are checked."""
@@ -379,7 +383,8 @@ class DWAPlanner:
         v0 = float(v0) if math.isfinite(v0) else 0.0
         w0 = float(w0) if math.isfinite(w0) else 0.0
         lo = r.min_vel_x if v_min is None else min(r.min_vel_x, v_min)
-        VT, WT = np.meshgrid(np.linspace(lo, r.max_vel_x, p.ramp_vx_samples),
+        hi = r.max_vel_x if v_cap is None else max(lo, min(r.max_vel_x, v_cap))
+        VT, WT = np.meshgrid(np.linspace(lo, hi, p.ramp_vx_samples),
                              np.linspace(-r.max_vel_theta, r.max_vel_theta, p.ramp_vth_samples), indexing="ij")
         VT, WT = VT.ravel(), WT.ravel()
         dv, dw = r.acc_lim_x * T, r.acc_lim_theta * T
@@ -404,19 +409,22 @@ class DWAPlanner:
         return v0 * f, w0 * f
 
     def compute(self, local_map: LocalMap, pose, velocity, local_goal, path_xy, moving=None,
-                check_all: bool = False, exclude=None) -> DWAResult:
+                check_all: bool = False, exclude=None, v_cap: float | None = None) -> DWAResult:
         """Choose the next command for the robot at ``pose`` = (x, y, yaw) moving at ``velocity`` = (v, w),
         heading for ``local_goal`` (x, y) and following ``path_xy`` (M, 2) (all world metres). With
         ``check_all`` every sample gets the exact collision test (for plots and tests; the choice is the
         same). ``moving``: the moving obstacles to keep clear of over the horizon, either predicted, (K,
         sim_steps, 6) as :func:`~ibjps.local.tracker.predict` gives them, or (K, 5) ``[x, y, vx, vy,
         radius]``, then predicted at constant velocity (with the ``moving_uncertainty`` growth);
-        ``exclude`` the sensed cells they occupy, which are then predicted rather than treated as walls."""
+        ``exclude`` the sensed cells they occupy, which are then predicted rather than treated as walls.
+        ``v_cap``: a forward speed the samples may not exceed (the blind-corner limit), except where the
+        window cannot brake below it in one period, and except when every capped trajectory meets a moving
+        obstacle: then the whole window is tried, and evading is never capped."""
         x0, y0, th0 = (float(c) for c in pose)
         v0, w0 = (float(c) for c in velocity)
         if not all(math.isfinite(c) for c in (x0, y0, th0)):
             raise ValueError(f"the robot pose must be finite, got {tuple(pose)}")
-        V, W, VT, WT, win = self._all_samples(v0, w0)
+        V, W, VT, WT, win = self._all_samples(v0, w0, v_cap=v_cap)
         blocked, dist = local_map.arrays(exclude)
         path = np.ascontiguousarray(np.asarray(path_xy, dtype=np.float64).reshape(-1, 2))
         if len(path) == 0:
@@ -434,6 +442,14 @@ class DWAPlanner:
         i = evaluate(x0, y0, th0, V, W, VT, WT, dv, dw, dt, p.sim_steps, self.circles, blocked, dist,
                      local_map.tf, gx, gy, path, path_s, self.weights, self.reach, p.occ_range, moving,
                      False, check_all, cost, gap, valid)
+        if i < 0 and len(moving) and v_cap is not None:
+            # under the cap everything meets a moving obstacle that is really there: getting out of its way
+            # comes before the obstacle that might come out of hiding, so the whole window is tried
+            V, W, VT, WT, win = self._all_samples(v0, w0)
+            cost, gap, valid = np.empty(len(V)), np.empty(len(V)), np.empty(len(V), dtype=np.bool_)
+            i = evaluate(x0, y0, th0, V, W, VT, WT, dv, dw, dt, p.sim_steps, self.circles, blocked, dist,
+                         local_map.tf, gx, gy, path, path_s, self.weights, self.reach, p.occ_range, moving,
+                         False, check_all, cost, gap, valid)
         if i < 0 and len(moving):
             # everything meets a moving obstacle: stay out of its way as long as possible, backing off too
             v_back = max(r.escape_vel, v0 - r.acc_lim_x * p.control_period)
@@ -451,10 +467,10 @@ class DWAPlanner:
         return DWAResult(float(V[i]), float(W[i]), "ok", V, W, cost, valid, float(gap[i]), win, check_all, VT, WT,
                          int(i))
 
-    def _all_samples(self, v0, w0, v_min=None):
+    def _all_samples(self, v0, w0, v_min=None, v_cap=None):
         """Window samples then ramp samples: (commands v, w, targets v, w, window)."""
-        V, W, win = self.samples(v0, w0, v_min=v_min)
-        RV, RW, RVT, RWT = self.ramp_samples(v0, w0, v_min=v_min)
+        V, W, win = self.samples(v0, w0, v_min=v_min, v_cap=v_cap)
+        RV, RW, RVT, RWT = self.ramp_samples(v0, w0, v_min=v_min, v_cap=v_cap)
         return (np.concatenate([V, RV]), np.concatenate([W, RW]), np.concatenate([V, RVT]),
                 np.concatenate([W, RWT]), win)
 

@@ -13,7 +13,8 @@ Per control step (:meth:`Navigator.step`):
    never falls back to a waypoint behind the robot); the local goal is the farthest path point within
    ``lookahead`` that the robot sees;
 4. the DWA chooses (v, w), keeping clear of the moving obstacles as the tracker predicts them (capsules
-   along their lines of motion, see :func:`~ibjps.local.tracker.predict`);
+   along their lines of motion, see :func:`~ibjps.local.tracker.predict`), no faster than lets the robot
+   stop before an obstacle coming out from where it cannot see (:mod:`~ibjps.local.occlusion`);
 5. a watchdog turns "no movement for ``oscillation_timeout``" or "no valid trajectory for
    ``controller_patience``" into recovery behaviours (clear far sensed obstacles and replan, rotate in
    place, back off, clear all and replan); after ``max_recoveries`` of them in a row without progress the
@@ -35,6 +36,7 @@ import numpy as np
 from ibjps.grid.gridmap import GridMap
 from ibjps.local.costmap import SQRT1_2, LocalMap, prune_with_clearance
 from ibjps.local.dwa import DWAPlanner, DWAResult
+from ibjps.local.occlusion import blind_speed_limit
 from ibjps.local.params import DWAParams
 from ibjps.local.robot import FourWheelDiffDrive, wrap_angle
 from ibjps.local.tracker import ObstacleTracker, predict
@@ -64,6 +66,8 @@ class NavCommand:
     local_goal: tuple[float, float] | None = None
     #: the DWA's decision, if it ran.
     dwa: DWAResult | None = field(default=None, repr=False)
+    #: the blind-corner speed limit the DWA ran under (m/s; see :mod:`ibjps.local.occlusion`), if it ran.
+    speed_limit: float | None = None
 
 
 @dataclass(frozen=True)
@@ -562,14 +566,16 @@ class Navigator:
             exclude = np.zeros_like(transient)
             exclude[cells[near, 0], cells[near, 1]] = True
         predicted = predict(moving, self.dwa.times(), p.moving_uncertainty)
-        res = self.dwa.compute(self.local_map, pose, velocity, local_goal, seg, moving=predicted, exclude=exclude)
+        v_cap = self.blind_speed_limit(pose, transient)
+        res = self.dwa.compute(self.local_map, pose, velocity, local_goal, seg, moving=predicted, exclude=exclude,
+                               v_cap=v_cap)
         if (res.status == "ok" and abs(res.v) < 0.02 and abs(res.w) < 0.02 and abs(velocity[0]) < 0.05
                 and math.hypot(local_goal[0] - x, local_goal[1] - y) > p.xy_goal_tolerance):
             # Eq. (8) prefers standing still away from the goal: from rest the window only reaches a crawl,
             # and for a crawl the Path and Occ terms (which only ever charge for moving) outweigh the Goal
             # gain. This step, score with Heading and Goal alone; the collision test is the same.
             alt = self._unstall.compute(self.local_map, pose, velocity, local_goal, seg, moving=predicted,
-                                        exclude=exclude)
+                                        exclude=exclude, v_cap=v_cap)
             if alt.status == "ok":
                 res = alt
         moving_near = bool(len(predicted)) and np.min(np.hypot(predicted[:, 0, 0] - x, predicted[:, 0, 1] - y)) <= (
@@ -610,7 +616,21 @@ class Navigator:
         if self.state == FAILED:
             v, w = self.dwa.brake(*velocity)
             return NavCommand(v, w, FAILED, replanned, self.reason)
-        return NavCommand(res.v, res.w, DRIVING, replanned, "", local_goal, res)
+        return NavCommand(res.v, res.w, DRIVING, replanned, "", local_goal, res, v_cap)
+
+    def blind_speed_limit(self, pose, transient: np.ndarray | None = None) -> float:
+        """The blind-corner speed limit at ``pose`` (m/s): what the known map and the sensed static obstacles
+        hide (``transient``: the sensed cells of moving obstacles, which hide nothing for long)."""
+        p, r = self.params, self.robot
+        hides = self.local_map.sensed != 0
+        if transient is not None:
+            hides &= ~transient
+        hides |= self.local_map.static_blocked
+        limit, _ = blind_speed_limit(hides, self.local_map.tf, pose, v_max=r.max_vel_x, decel=r.acc_lim_x,
+                                     obstacle_vel=p.occluded_obstacle_vel, reaction_time=p.occluded_reaction_time,
+                                     clearance=r.outer_radius_m + p.safety_margin + p.occluded_obstacle_radius,
+                                     min_vel=p.occluded_min_vel)
+        return limit
 
     # ------------------------------------------------------------------ recovery
     def _start_recovery(self, why: str) -> None:

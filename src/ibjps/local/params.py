@@ -61,6 +61,18 @@ class DWAParams:
     #: gap the robot keeps from every obstacle on top of its radius, metres: a trajectory coming closer is
     #: discarded (and the global path is pruned with radius + margin, up to half a cell).
     safety_margin: float = 0.05
+    #: speed an obstacle hidden from the laser (round a corner) is assumed to come into view at, m/s: the
+    #: robot drives no faster than lets it stop before such an obstacle reaches it (the blind-corner limit
+    #: of ``ibjps.local.occlusion``); 0 = no limit.
+    occluded_obstacle_vel: float = 1.5
+    #: radius assumed for such an obstacle, metres.
+    occluded_obstacle_radius: float = 0.3
+    #: time from an obstacle coming into view to the robot braking, s (the tracker needs a few scans).
+    occluded_reaction_time: float = 0.2
+    #: the blind-corner limit never asks for less than this forward speed, m/s: it takes the top off the speed
+    #: at blind corners and leaves slower driving to the DWA's reaction (a floor of 0.3 m/s made the robot
+    #: crawl through cluttered maps and cost 7-10 of 100 suite runs in timeouts).
+    occluded_min_vel: float = 0.8
     #: distance along the global path from the robot to the local goal, metres; 0 = ``max_vel_x * sim_time``.
     lookahead: float = 0.0
     #: when (nearly) stopped and facing more than this away from the path ahead, turn on the spot first, rad.
@@ -122,7 +134,8 @@ class DWAParams:
                      "moving_wait_timeout",
                      "rotate_to_path_angle", "safety_margin", "moving_uncertainty", "ramp_vx_samples",
                      "ramp_vth_samples",
-                     "conservative_reset_dist"):
+                     "conservative_reset_dist", "occluded_obstacle_vel", "occluded_obstacle_radius",
+                     "occluded_reaction_time", "occluded_min_vel"):
             if getattr(self, name) < 0:
                 raise ValueError(f"DWA parameter {name} must be >= 0, got {getattr(self, name)!r}")
 
