@@ -205,3 +205,20 @@ def test_passing_a_blind_side_street_the_robot_slows_down_enough_to_stop():
     assert [blind["limited", phase][0] for phase in (1.5, 2.5)] == ["reached", "reached"], blind
     assert 0.0 < blind["limited", 1.5][2] < 1.2, blind
 
+
+def test_aiming_past_the_goal_ends_the_approach_sooner_and_stops_inside_the_tolerance(monkeypatch):
+    # aimed at the goal itself, the best DWA trajectory is the constant twist that ends on it, v = d / sim_time:
+    # the speed decays exponentially and the last metre takes seconds
+    from ibjps.local.params import DWAParams
+
+    w = World(ibjps.GridMap(np.zeros((20, 20), dtype=bool), resolution=1.0), np.empty((0, 2), np.int64), ())
+    params = DWAParams()
+    past = simulate(w, (2.5, 10.5, 0.0), (17.5, 10.5), params=params, max_time_s=60)
+    monkeypatch.setattr(Navigator, "_past_goal", lambda self, x, y: None)
+    at = simulate(w, (2.5, 10.5, 0.0), (17.5, 10.5), params=params, max_time_s=60)
+    assert past.outcome == at.outcome == "reached"
+    assert past.time_to_goal_s < at.time_to_goal_s - 1.0, (past.time_to_goal_s, at.time_to_goal_s)
+    # it enters the tolerance circle slowly enough to brake to a stop inside it
+    v = float(past.v[-1])
+    robot = Navigator(w.known).robot
+    assert 0.0 < robot.stopping_distance(v) < params.xy_goal_tolerance, v

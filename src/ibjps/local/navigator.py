@@ -481,6 +481,28 @@ class Navigator:
         j = min(self._i + 1, len(s) - 1)
         return j_max, j, (float(pts[j, 0]), float(pts[j, 1]))
 
+    def _past_goal(self, x: float, y: float) -> tuple[float, float] | None:
+        """A local goal ``2 xy_goal_tolerance`` beyond the goal, on the line from the robot through it, if the
+        robot sees it (as :meth:`_local_goal`). The goal counts as reached anywhere within the tolerance, but
+        a DWA aimed at the goal itself approaches it exponentially: the constant-velocity trajectory that
+        ends on it is the best, at v = distance / sim_time, so the last metre took seconds (two suite runs
+        timed out within 0.7 m of the goal). Aimed past it, the robot enters the tolerance circle at about
+        3 x tolerance / sim_time (0.45 m/s by default) and brakes to a stop inside it."""
+        from ibjps.local.costmap import segment_clearance
+
+        gx, gy = self.goal
+        d = math.hypot(gx - x, gy - y)
+        if d < 1e-9:
+            return None
+        reach = 2.0 * self.params.xy_goal_tolerance
+        px, py = gx + (gx - x) / d * reach, gy + (gy - y) / d * reach
+        blocked, _ = self.local_map.arrays()
+        need = self.robot.outer_radius_m / self.grid.resolution
+        a, b = self.local_map.to_grid([[x, y], [px, py]])
+        if segment_clearance(blocked, a[0], a[1], b[0], b[1], need + 1e-6) < need:
+            return None
+        return float(px), float(py)
+
     def step(self, pose, velocity=(0.0, 0.0), obstacle_xy=None, scan=None, t: float | None = None) -> NavCommand:
         """One control step. ``pose`` = (x, y, yaw), ``velocity`` = (v, w) measured; ``obstacle_xy`` (N, 2)
         obstacle points (world metres) to mark; ``scan`` = (origin_xy, end_xy, hit) of a laser scan (see
@@ -554,6 +576,11 @@ class Navigator:
             cmd = self._rotate_towards(yaw + err, yaw, velocity, "turning towards the path")
             return NavCommand(cmd.v, cmd.w, DRIVING, replanned, cmd.reason, local_goal)
         seg = self.path.points[self._i:j_look + 1]
+        if j == len(self.path.s) - 1:
+            past = self._past_goal(x, y)
+            if past is not None:
+                local_goal = past
+                seg = np.vstack([seg, past])
         moving, transient = self._moving_obstacles()
         exclude = None
         if len(moving):
