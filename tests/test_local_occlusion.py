@@ -181,3 +181,20 @@ def test_the_dwa_samples_keep_under_the_cap_except_while_braking_to_it(v0, w0, c
     assert np.all(dwa.ramp_samples(v0, w0, v_cap=cap)[2] <= cap + 1e-9)
     # the cap only ever removes speed: without it the window reaches at least as high
     assert dwa.window(v0, w0)[1] >= win[1] - 1e-12
+
+
+def test_a_moving_obstacle_that_is_really_there_lifts_the_cap():
+    # an obstacle coming up from behind at 1.5 m/s: every trajectory under a 0.3 m/s cap is caught; the
+    # hypothetical obstacle of the cap matters less than this one, so the whole window is tried
+    lm = LocalMap(ibjps.GridMap(np.zeros((20, 30), bool)))
+    dwa = DWAPlanner()
+    path = np.array([[5.0, 10.0], [28.0, 10.0]])
+    pose, vel = (5.0, 10.0, 0.0), (1.2, 0.0)
+    top = 1.2 - dwa.robot.acc_lim_x * dwa.params.control_period  # the capped window's upper edge
+    capped = dwa.compute(lm, pose, vel, (8.0, 10.0), path, v_cap=0.3)
+    assert capped.status == "ok" and capped.v <= top + 1e-9  # alone, the cap makes it brake
+    chased = np.array([[3.9, 10.0, 1.5, 0.0, 0.3]])
+    res = dwa.compute(lm, pose, vel, (8.0, 10.0), path, moving=chased, v_cap=0.3, check_all=True)
+    assert res.status == "ok" and res.v > top + 1e-6, (res.status, res.v)
+    # and every sample the cap allows was ruled out by the chase
+    assert not np.any(res.valid[res.samples_v <= top + 1e-9])
