@@ -464,22 +464,23 @@ class Navigator:
         from every obstacle. The Heading term aims at the visible point (one behind a wall would pull the
         robot into the wall while the path goes round it); the Goal and Path terms use the path up to
         ``j_look``."""
-        from ibjps.local.costmap import segment_clearance
-
         pts, s = self.path.points, self.path.s
         look = self.params.lookahead or self.dwa.reach
         j_max = min(len(s) - 1, int(np.searchsorted(s, s[self._i] + look)))
-        blocked, _ = self.local_map.arrays()
-        res = self.grid.resolution
-        need = self.robot.outer_radius_m / res
-        a = self.local_map.to_grid([[x, y]])[0]
-        g = self.local_map.to_grid(pts[self._i:j_max + 1])
-        for k in range(len(g) - 1, 0, -1):
-            if segment_clearance(blocked, a[0], a[1], g[k, 0], g[k, 1], need + 1e-6) >= need:
-                j = self._i + k
-                return j_max, j, (float(pts[j, 0]), float(pts[j, 1]))
+        for k in range(j_max, self._i, -1):
+            if self._in_sight((x, y), pts[k]):
+                return j_max, k, (float(pts[k, 0]), float(pts[k, 1]))
         j = min(self._i + 1, len(s) - 1)
         return j_max, j, (float(pts[j, 0]), float(pts[j, 1]))
+
+    def _in_sight(self, a, b) -> bool:
+        """The straight line between world points a and b keeps the robot's radius from every obstacle."""
+        from ibjps.local.costmap import segment_clearance
+
+        blocked, _ = self.local_map.arrays()
+        need = self.robot.outer_radius_m / self.grid.resolution
+        ga, gb = self.local_map.to_grid([a, b])
+        return bool(segment_clearance(blocked, ga[0], ga[1], gb[0], gb[1], need + 1e-6) >= need)
 
     def _past_goal(self, x: float, y: float) -> tuple[float, float] | None:
         """A local goal ``2 xy_goal_tolerance`` beyond the goal, on the line from the robot through it, if the
@@ -488,20 +489,13 @@ class Navigator:
         ends on it is the best, at v = distance / sim_time, so the last metre took seconds (two suite runs
         timed out within 0.7 m of the goal). Aimed past it, the robot enters the tolerance circle at about
         3 x tolerance / sim_time (0.45 m/s by default) and brakes to a stop inside it."""
-        from ibjps.local.costmap import segment_clearance
-
         gx, gy = self.goal
         d = math.hypot(gx - x, gy - y)
         if d < 1e-9:
             return None
         reach = 2.0 * self.params.xy_goal_tolerance
-        px, py = gx + (gx - x) / d * reach, gy + (gy - y) / d * reach
-        blocked, _ = self.local_map.arrays()
-        need = self.robot.outer_radius_m / self.grid.resolution
-        a, b = self.local_map.to_grid([[x, y], [px, py]])
-        if segment_clearance(blocked, a[0], a[1], b[0], b[1], need + 1e-6) < need:
-            return None
-        return float(px), float(py)
+        past = (gx + (gx - x) / d * reach, gy + (gy - y) / d * reach)
+        return past if self._in_sight((x, y), past) else None
 
     def step(self, pose, velocity=(0.0, 0.0), obstacle_xy=None, scan=None, t: float | None = None) -> NavCommand:
         """One control step. ``pose`` = (x, y, yaw), ``velocity`` = (v, w) measured; ``obstacle_xy`` (N, 2)
