@@ -191,7 +191,8 @@ def test_passing_a_blind_side_street_the_robot_slows_down_enough_to_stop():
 
     grid = maps.bundled("complex50")
     blind = {}
-    for name, params in (("limited", DWAParams()), ("unlimited", DWAParams(occluded_obstacle_vel=0.0))):
+    assert DWAParams().occluded_obstacle_vel == 0.0  # off by default (docs/local-planning.md says why)
+    for name, params in (("limited", DWAParams(occluded_obstacle_vel=1.5)), ("unlimited", DWAParams())):
         for phase in (1.5, 2.5):
             ob = MovingObstacle((24.0, 48.6), (24.0, 44.3), 1.2, 0.25, phase)
             world = World(grid, np.empty((0, 2), np.int64), (ob,))

@@ -70,16 +70,17 @@ moving_uncertainty: 0.15
 safety_margin: 0.05
 # speed an obstacle hidden from the laser (round a corner) is assumed to come into view at, m/s: the robot
 # drives no faster than lets it stop before such an obstacle reaches it (the blind-corner limit of
-# ``ibjps.local.occlusion``); 0 = no limit.
-occluded_obstacle_vel: 1.5
+# ``ibjps.local.occlusion``); 0 = no limit (the default: on the suite's cluttered maps the limit cost more runs
+# in timeouts than it saved from collisions, see docs/local-planning.md). 1.5 is the cautious setting for a
+# robot among people.
+occluded_obstacle_vel: 0.0
 # radius assumed for such an obstacle, metres.
 occluded_obstacle_radius: 0.3
 # time from an obstacle coming into view to the robot braking, s (the tracker needs a few scans).
 occluded_reaction_time: 0.2
-# the blind-corner limit never asks for less than this forward speed, m/s: it takes the top off the speed at
-# blind corners and leaves slower driving to the DWA's reaction (a floor of 0.3 m/s made the robot crawl through
-# cluttered maps and cost 7-10 of 100 suite runs in timeouts).
-occluded_min_vel: 0.8
+# the blind-corner limit never asks for less than this forward speed, m/s (without a floor the robot would stop
+# in every doorway; at 0.3 m/s it stops within 0.1 m).
+occluded_min_vel: 0.3
 # distance along the global path from the robot to the local goal, metres; 0 = ``max_vel_x * sim_time``.
 lookahead: 0.0
 # when (nearly) stopped and facing more than this away from the path ahead, turn on the spot first, rad.

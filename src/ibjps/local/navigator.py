@@ -66,7 +66,8 @@ class NavCommand:
     local_goal: tuple[float, float] | None = None
     #: the DWA's decision, if it ran.
     dwa: DWAResult | None = field(default=None, repr=False)
-    #: the blind-corner speed limit the DWA ran under (m/s; see :mod:`ibjps.local.occlusion`), if it ran.
+    #: the blind-corner speed limit the DWA ran under (m/s; see :mod:`ibjps.local.occlusion`), if it is on
+    #: and the DWA ran.
     speed_limit: float | None = None
 
 
@@ -639,10 +640,13 @@ class Navigator:
             return NavCommand(v, w, FAILED, replanned, self.reason)
         return NavCommand(res.v, res.w, DRIVING, replanned, "", local_goal, res, v_cap)
 
-    def blind_speed_limit(self, pose, transient: np.ndarray | None = None) -> float:
-        """The blind-corner speed limit at ``pose`` (m/s): what the known map and the sensed static obstacles
-        hide (``transient``: the sensed cells of moving obstacles, which hide nothing for long)."""
+    def blind_speed_limit(self, pose, transient: np.ndarray | None = None) -> float | None:
+        """The blind-corner speed limit at ``pose`` (m/s), or None when it is off (``occluded_obstacle_vel``
+        0): what the known map and the sensed static obstacles hide (``transient``: the sensed cells of
+        moving obstacles, which hide nothing for long)."""
         p, r = self.params, self.robot
+        if p.occluded_obstacle_vel <= 0:
+            return None
         hides = self.local_map.sensed != 0
         if transient is not None:
             hides &= ~transient
