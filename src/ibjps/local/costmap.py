@@ -191,6 +191,15 @@ def dda_start(ax, ay, dx, dy):
     return ix, iy, sx, sy, tdx, tdy, tx, ty
 
 
+@njit(cache=True, inline="always")
+def dda_step(ix, iy, sx, sy, tdx, tdy, tx, ty):
+    """One step of the traversal :func:`dda_start` began: the next cell ``(ix, iy)`` and the updated border
+    parameters ``(tx, ty)``."""
+    if tx < ty:
+        return ix + sx, iy, tx + tdx, ty
+    return ix, iy + sy, tx, ty + tdy
+
+
 @njit(cache=True)
 def _raytrace(sensed, static_blocked, gx0, gy0, gxs, gys, hits, free_t, now):
     """Clear the sensed cells crossed by each beam from (gx0, gy0) to (gxs[i], gys[i]), then mark the end
@@ -218,12 +227,7 @@ def _raytrace(sensed, static_blocked, gx0, gy0, gxs, gys, hits, free_t, now):
                 if sensed[iy, ix]:
                     sensed[iy, ix] = 0
                     changed += 1
-            if tx < ty:
-                ix += sx
-                tx += tdx
-            else:
-                iy += sy
-                ty += tdy
+            ix, iy, tx, ty = dda_step(ix, iy, sx, sy, tdx, tdy, tx, ty)
         if not hits[i] and 0 <= ex < W and 0 <= ey < H and sensed[ey, ex]:
             sensed[ey, ex] = 0  # the beam reached its full range inside this cell: nothing there
             changed += 1

@@ -34,7 +34,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ibjps.local.costmap import dda_start, world_to_grid
+from ibjps.local.costmap import dda_start, dda_step, world_to_grid
 
 
 @njit(cache=True)
@@ -45,12 +45,7 @@ def _sees(blocked, ax, ay, ex, ey):
     ix, iy, sx, sy, tdx, tdy, tx, ty = dda_start(ax, ay, dx, dy)
     # the robot's own cell never hides anything (it may be a sensed cell the robot stands beside)
     for _ in range(abs(ex - ix) + abs(ey - iy) - 1):
-        if tx < ty:
-            ix += sx
-            tx += tdx
-        else:
-            iy += sy
-            ty += tdy
+        ix, iy, tx, ty = dda_step(ix, iy, sx, sy, tdx, tdy, tx, ty)
         if not (0 <= ix < W and 0 <= iy < H) or blocked[iy, ix]:
             return False
     return True

@@ -14,7 +14,7 @@ import numpy as np
 from numba import njit
 
 from ibjps.grid.gridmap import GridMap
-from ibjps.local.costmap import LocalMap, dda_start
+from ibjps.local.costmap import LocalMap, dda_start, dda_step
 
 
 @dataclass(frozen=True)
@@ -76,14 +76,8 @@ def _cast_static(blocked, gx0, gy0, dirx, diry, max_cells, out, hit_cell):
         while True:
             if ix < 0 or iy < 0 or ix >= W or iy >= H or blocked[iy, ix]:
                 break
-            if tx < ty:
-                t = tx
-                ix += sx
-                tx += tdx
-            else:
-                t = ty
-                iy += sy
-                ty += tdy
+            t = min(tx, ty)  # the border the step crosses
+            ix, iy, tx, ty = dda_step(ix, iy, sx, sy, tdx, tdy, tx, ty)
             if t >= max_cells:
                 t = max_cells
                 break
