@@ -223,3 +223,34 @@ def test_aiming_past_the_goal_ends_the_approach_sooner_and_stops_inside_the_tole
     v = float(past.v[-1])
     robot = Navigator(w.known).robot
     assert 0.0 < robot.stopping_distance(v) < params.xy_goal_tolerance, v
+
+
+def test_an_unknown_static_obstacle_beside_a_moving_one_is_never_taken_for_a_moving_one():
+    # As the robot drives past an unknown static cell, the faces its laser lights change and the centroid of
+    # the hits jumps: the tracker alone takes it for a moving obstacle about a metre wide. A real one shuttles
+    # close by (not close enough for their hits to join), so cells seen free lie within that metre. Only the
+    # points on something that moved where free space was seen make a moving obstacle (measured before this
+    # rule: the phantom in 125 of 300 steps, and seeds 1067, 1068, 1070 and 5068 of the suite timed out
+    # evading it).
+    from ibjps.sim.world import MovingObstacle
+
+    blocked = np.zeros((9, 14), bool)
+    blocked[0] = blocked[-1] = True
+    blocked[:, 0] = blocked[:, -1] = True
+    grid = ibjps.GridMap(blocked, resolution=1.0)
+    ob = MovingObstacle((7.8, 2.2), (7.8, 6.5), 1.0, 0.25)
+    world = World(grid, np.array([grid.world_to_cell(6.5, 4.5)]), (ob,))
+    nav = Navigator(grid)
+    static_confirmed = real = 0
+    for k in range(300):
+        t = k * 0.05
+        pose = (1.5 + 0.3 * t, 2.0, 0.3 * math.sin(3 * t))  # driven past, not by the navigator
+        nav.step(pose, (0.3, 0.0), scan=world.scan(pose, t), t=t)
+        static_confirmed += any(math.dist((q.x, q.y), ob.position(t)) > 1.0 and q.moving_count >= 3
+                                for q in nav.tracker.tracks)
+        tracks = nav._moving_obstacles()[0]
+        assert all(math.dist((q.x, q.y), ob.position(t)) <= 1.0 for q in tracks), t
+        real += any(math.dist((q.x, q.y), ob.position(t)) < 0.5 for q in tracks)
+    assert static_confirmed > 50  # the jumping centroid is there to be fooled by
+    assert real > 150  # and the real one is tracked (174 of 300 steps; it hides behind the cell at times)
+

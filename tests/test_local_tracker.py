@@ -166,3 +166,32 @@ def test_a_turning_point_the_obstacle_runs_past_is_forgotten():
     (tr,) = tracker.tracks
     assert tr.x > fake[0][0] + 0.5
     assert not [q for q in tr.turns if abs(q[0] - fake[0][0]) < 0.2]
+
+
+def test_only_tracks_seen_where_free_space_was_are_moving_and_have_lanes():
+    ob = MovingObstacle((-2.0, 0.0), (2.0, 0.0), 1.0, 0.3)
+    runs = {}
+    for evidence in (None, True, False):
+        tracker = ObstacleTracker()
+        for k in range(int(round(13.0 / DT)) + 1):
+            pts = faces(ob, k * DT)
+            tracker.update(pts, k * DT, dynamic=None if evidence is None else np.full(len(pts), evidence))
+        runs[evidence] = tracker
+    # without flags every point counts as evidence: the same as flagging them all
+    assert len(runs[None].lanes()) == len(runs[True].lanes()) == 1
+    assert len(runs[True].moving_tracks(dynamic_s=5.0)) == 1
+    # the same motion with no point ever where free space was (a static obstacle whose lit faces change
+    # fakes this motion): confirmed moving by its centroid alone, but no moving track and no lane
+    (tr,) = runs[False].tracks
+    assert tr.moving_count >= runs[False].confirm and tr.dynamic_t == -math.inf
+    assert runs[False].moving_tracks(dynamic_s=5.0) == [] and runs[False].lanes() == []
+    # the evidence is kept for dynamic_s seconds after the last flagged point
+    tracker = ObstacleTracker()
+    for k in range(int(round(4.0 / DT)) + 1):
+        t = k * DT
+        pts = faces(ob, t)
+        tracker.update(pts, t, dynamic=np.full(len(pts), t <= 1.0))
+    assert tracker.moving_tracks(dynamic_s=3.5) and not tracker.moving_tracks(dynamic_s=2.5)
+    with pytest.raises(ValueError, match="flags"):
+        tracker.update(np.zeros((3, 2)), 5.0, dynamic=[True])
+

@@ -401,7 +401,7 @@ class Navigator:
 
     def _find_moving_obstacles(self) -> tuple[list, np.ndarray]:
         mask = np.zeros(self.local_map.sensed.shape, dtype=bool)
-        tracks = self.tracker.moving_tracks()
+        tracks = self.tracker.moving_tracks(dynamic_s=self.DYNAMIC_MEMORY_S)
         if not tracks:
             return [], mask
         recent = (self.local_map.sensed != 0) & (self.local_map.free_t >= self.t - self.DYNAMIC_MEMORY_S)
@@ -522,7 +522,12 @@ class Navigator:
             on = (g[:, 0] >= 0) & (g[:, 1] >= 0) & (g[:, 0] < self.grid.width) & (g[:, 1] < self.grid.height)
             known = np.zeros(len(pts), dtype=bool)
             known[on] = self.local_map.static_blocked[g[on, 1], g[on, 0]]
-            self.tracker.update(pts[on & ~known], self.t)
+            keep = on & ~known
+            # a point in a cell a beam crossed shortly before is on something that moved there; an unknown
+            # static obstacle's cells are never crossed, so however its centroid jitters as the robot's view
+            # of it changes, it never becomes a moving track
+            seen_free = self.local_map.free_t[g[keep, 1], g[keep, 0]] >= self.t - self.DYNAMIC_MEMORY_S
+            self.tracker.update(pts[keep], self.t, dynamic=seen_free)
         if self.state in (IDLE, FAILED, GOAL_REACHED) or self.goal is None or self.path is None:
             v, w = self.dwa.brake(*velocity)
             return NavCommand(v, w, self.state if self.goal is not None else IDLE, reason=self.reason)

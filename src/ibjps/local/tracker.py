@@ -56,23 +56,30 @@ class Track:
     #: velocity fitted to the centroids of the last ``fit_s`` seconds (less jumpy than vx, vy), m/s
     fit_vx: float = 0.0
     fit_vy: float = 0.0
+    #: last time one of its points lay where the robot had seen free space shortly before (see
+    #: :meth:`ObstacleTracker.update`); -inf: never. A static obstacle is never seen free.
+    dynamic_t: float = -math.inf
 
     @property
     def speed(self) -> float:
         return math.hypot(self.vx, self.vy)
 
 
-def cluster_points(xy: np.ndarray, link_m: float) -> list[np.ndarray]:
-    """Groups of points (single linkage: chained within ``link_m``)."""
-    n = len(xy)
-    if n == 0:
-        return []
+def cluster_labels(xy: np.ndarray, link_m: float) -> np.ndarray:
+    """(N,) group number of each point (single linkage: chained within ``link_m``), from 0."""
+    if len(xy) == 0:
+        return np.zeros(0, dtype=np.int64)
     from scipy.sparse import csr_matrix
     from scipy.sparse.csgraph import connected_components
 
     d = np.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
-    _, labels = connected_components(csr_matrix(d <= link_m), directed=False)
-    return [xy[labels == k] for k in range(labels.max() + 1)]
+    return connected_components(csr_matrix(d <= link_m), directed=False)[1]
+
+
+def cluster_points(xy: np.ndarray, link_m: float) -> list[np.ndarray]:
+    """Groups of points (single linkage: chained within ``link_m``)."""
+    labels = cluster_labels(xy, link_m)
+    return [xy[labels == k] for k in range(labels.max() + 1)] if len(xy) else []
 
 
 class ObstacleTracker:
@@ -96,14 +103,26 @@ class ObstacleTracker:
         #: on their line takes over what they learnt
         self.lost: list[Track] = []
 
-    def update(self, points_xy, t: float) -> list[Track]:
-        """Feed the obstacle points of one scan taken at time ``t``; returns the current tracks."""
+    def update(self, points_xy, t: float, dynamic=None) -> list[Track]:
+        """Feed the obstacle points of one scan taken at time ``t``; returns the current tracks.
+
+        ``dynamic`` (N,) bool: whether each point lies where the robot saw free space shortly before (the
+        evidence that the obstacle moved there); a cluster with such a point sets its track's ``dynamic_t``.
+        None: no such evidence is kept, and every point counts as dynamic."""
         pts = np.asarray(points_xy, dtype=float).reshape(-1, 2)
-        pts = pts[np.isfinite(pts).all(axis=1)]
-        clusters = cluster_points(pts, self.link_m)
+        dyn = (np.ones(len(pts), dtype=bool) if dynamic is None
+               else np.asarray(dynamic, dtype=bool).reshape(-1))
+        if len(dyn) != len(pts):
+            raise ValueError(f"dynamic has {len(dyn)} flags for {len(pts)} points")
+        finite = np.isfinite(pts).all(axis=1)
+        pts, dyn = pts[finite], dyn[finite]
+        labels = cluster_labels(pts, self.link_m)
+        clusters = [(pts[labels == k], bool(dyn[labels == k].any())) for k in range(labels.max() + 1)] if len(
+            pts) else []
         old = [tr for tr in self.tracks if t - tr.t <= self.max_age_s]
         new, used = [], set()
-        for c in clusters:
+        for c, seen_free in clusters:
+            dynamic_t = t if seen_free else -math.inf
             cx, cy = (float(v) for v in c.mean(axis=0))
             # the points lie on the visible faces: the obstacle reaches a little behind them
             radius = float(np.max(np.hypot(c[:, 0] - cx, c[:, 1] - cy))) + self.margin_m
@@ -116,13 +135,15 @@ class ObstacleTracker:
                 if d <= gate and d < best_d:
                     best, best_d = k, d
             if best is None:
-                new.append(self._revive(Track(cx, cy, 0.0, 0.0, radius, t, history=[(t, cx, cy, 0.0)])))
+                new.append(self._revive(Track(cx, cy, 0.0, 0.0, radius, t, history=[(t, cx, cy, 0.0)],
+                                              dynamic_t=dynamic_t)))
                 continue
             used.add(best)
             tr = old[best]
+            dynamic_t = max(dynamic_t, tr.dynamic_t)
             dt = t - tr.t
             if dt <= 0:
-                new.append(replace(tr, x=cx, y=cy, radius=radius, t=t))
+                new.append(replace(tr, x=cx, y=cy, radius=radius, t=t, dynamic_t=dynamic_t))
                 continue
             a = self.smoothing
             vx = a * (cx - tr.x) / dt + (1 - a) * tr.vx
@@ -133,7 +154,7 @@ class ObstacleTracker:
             fvx, fvy = _fit_velocity(history, t, self.fit_s)
             history[-1] = (t, cx, cy, math.hypot(fvx, fvy))
             nt = replace(tr, x=cx, y=cy, vx=vx, vy=vy, radius=max(radius, 0.8 * tr.radius), t=t, moving_count=count,
-                         moving_t=moving_t, history=history, fit_vx=fvx, fit_vy=fvy)
+                         moving_t=moving_t, history=history, fit_vx=fvx, fit_vy=fvy, dynamic_t=dynamic_t)
             self._learn_line(nt, t)
             new.append(nt)
         gone = [tr for k, tr in enumerate(old) if k not in used and tr.line_known]
@@ -160,10 +181,11 @@ class ObstacleTracker:
 
     def lanes(self) -> list[tuple[float, float, float, float, float]]:
         """``(ax, ay, bx, by, radius)`` of every line an obstacle has been seen shuttling along (two turning
-        points known), lost tracks included: the obstacle may be anywhere on the segment a-b."""
+        points known), lost tracks included: the obstacle may be anywhere on the segment a-b. Only tracks
+        that were ever seen where free space had been (``dynamic_t``) have lanes."""
         out = []
         for tr in self.tracks + self.lost:
-            if not tr.line_known or len(tr.turns) < 2:
+            if not tr.line_known or len(tr.turns) < 2 or tr.dynamic_t == -math.inf:
                 continue
             ax, ay = tr.axis
             along = [(q[0] - tr.x) * ax + (q[1] - tr.y) * ay for q in tr.turns]
@@ -223,9 +245,11 @@ class ObstacleTracker:
                 tr.turns = (turns + [(*tr.extreme, seen)])[-self.max_turns:]
             tr.direction, tr.run_from, tr.extreme = -tr.direction, tr.extreme, (tr.x, tr.y)
 
-    def moving_tracks(self, hold_s: float = 1.5) -> list[Track]:
-        """The tracks confirmed moving within the last ``hold_s`` seconds."""
-        return [tr for tr in self.tracks if tr.moving_count >= self.confirm or tr.t - tr.moving_t <= hold_s]
+    def moving_tracks(self, hold_s: float = 1.5, dynamic_s: float = math.inf) -> list[Track]:
+        """The tracks confirmed moving within the last ``hold_s`` seconds and seen where free space had been
+        within the last ``dynamic_s`` seconds (inf: that is not asked)."""
+        return [tr for tr in self.tracks if (tr.moving_count >= self.confirm or tr.t - tr.moving_t <= hold_s)
+                and tr.t - tr.dynamic_t <= dynamic_s]
 
     def moving(self, hold_s: float = 1.5) -> np.ndarray:
         """(K, 5) ``[x, y, vx, vy, radius]`` of the tracks confirmed moving within the last ``hold_s``."""
