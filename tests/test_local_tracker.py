@@ -195,3 +195,29 @@ def test_only_tracks_seen_where_free_space_was_are_moving_and_have_lanes():
     with pytest.raises(ValueError, match="flags"):
         tracker.update(np.zeros((3, 2)), 5.0, dynamic=[True])
 
+
+def test_a_moving_track_survives_a_scan_in_which_its_hits_split_in_two():
+    # A corner hides the middle of an obstacle for one scan: its hits fall in two groups more than link_m
+    # apart, and the leading one starts a young track. In the next scan the whole face is seen again, its
+    # centroid nearer that young track than the established one. The established track must keep the
+    # obstacle: handing it to the young track (not yet known to move) drops the moving obstacle, and its
+    # cells would count as a new static obstacle on the path (seed 5022 of the suite re-planned so)
+    def face(cx, lo=-0.45, hi=0.45):
+        x = np.arange(cx + lo, cx + hi + 1e-9, 0.03)
+        return np.stack([x, np.full_like(x, -0.45)], 1)
+
+    tracker = ObstacleTracker()
+    t = 0.0
+    for k in range(41):  # 2 s at 1 m/s along +x
+        t = k * DT
+        tracker.update(face(t), t)
+    (tr,) = tracker.moving_tracks()
+    watched = len(tr.history)
+    t += DT
+    split = np.concatenate([face(t, -0.45, -0.3), face(t, 0.3, 0.45)])
+    assert len(tracker.update(split, t)) == 2
+    for _ in range(3):
+        t += DT
+        tracker.update(face(t), t)
+        (tr,) = tracker.moving_tracks()
+        assert len(tr.history) > watched and tr.x == pytest.approx(t, abs=0.05)

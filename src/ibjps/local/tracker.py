@@ -120,25 +120,34 @@ class ObstacleTracker:
         clusters = [(pts[labels == k], bool(dyn[labels == k].any())) for k in range(labels.max() + 1)] if len(
             pts) else []
         old = [tr for tr in self.tracks if t - tr.t <= self.max_age_s]
-        new, used = [], set()
-        for c, seen_free in clusters:
+        centroids = [c.mean(axis=0) for c, _ in clusters]
+        # established tracks choose first (confirmed moving ones, then the longest watched), each the nearest
+        # cluster within its gate: when the hits on one obstacle split for a scan (a corner hides its middle),
+        # the fragment starts a young track, and the next scan must not hand the whole obstacle to that
+        # young track, which is not yet known to move, and drop the one that is
+        match = {}
+        for k in sorted(range(len(old)), key=lambda k: (old[k].moving_count < self.confirm, -len(old[k].history))):
+            tr = old[k]
+            gate = self.max_speed * max(t - tr.t, 1e-3) + self.link_m
+            best, best_d = None, math.inf
+            for j, (cx, cy) in enumerate(centroids):
+                d = math.hypot(cx - tr.x, cy - tr.y)
+                if j not in match and d <= gate and d < best_d:
+                    best, best_d = j, d
+            if best is not None:
+                match[best] = k
+        used = set(match.values())
+        new = []
+        for j, (c, seen_free) in enumerate(clusters):
             dynamic_t = t if seen_free else -math.inf
-            cx, cy = (float(v) for v in c.mean(axis=0))
+            cx, cy = (float(v) for v in centroids[j])
             # the points lie on the visible faces: the obstacle reaches a little behind them
             radius = float(np.max(np.hypot(c[:, 0] - cx, c[:, 1] - cy))) + self.margin_m
-            best, best_d = None, math.inf
-            for k, tr in enumerate(old):
-                if k in used:
-                    continue
-                d = math.hypot(cx - tr.x, cy - tr.y)
-                gate = self.max_speed * max(t - tr.t, 1e-3) + self.link_m
-                if d <= gate and d < best_d:
-                    best, best_d = k, d
+            best = match.get(j)
             if best is None:
                 new.append(self._revive(Track(cx, cy, 0.0, 0.0, radius, t, history=[(t, cx, cy, 0.0)],
                                               dynamic_t=dynamic_t)))
                 continue
-            used.add(best)
             tr = old[best]
             dynamic_t = max(dynamic_t, tr.dynamic_t)
             dt = t - tr.t
