@@ -73,11 +73,12 @@ def test_a_trajectory_through_an_obstacle_is_never_chosen(seed, footprint):
     grid = ibjps.GridMap(blocked)
     lm = LocalMap(grid)
     planner = DWAPlanner(FourWheelDiffDrive(footprint_m=footprint))
-    # a start pose that is itself clear
+    # a start pose that is itself clear, safety margin included (inside the margin, the margin shrinks to
+    # the gap the robot has: see the next test)
     for _ in range(100):
         x, y = rng.uniform(0.5, 13.5, 2)
         th = rng.uniform(-math.pi, math.pi)
-        if _rollout_clear(blocked, (x, y, th), 0.0, 0.0, planner, n=1) > 0:
+        if _rollout_clear(blocked, (x, y, th), 0.0, 0.0, planner, n=1) > 1e-6:
             break
     else:
         return
@@ -258,3 +259,30 @@ def test_evading_an_obstacle_that_cannot_be_avoided_brakes_and_does_not_close_in
     res = DWA.compute(lm, (2.0, 10.0, 0.0), (v0, 0.0), (18.0, 10.0), path, moving=cap)
     assert res.status == "evade"
     assert res.v < v0 and res.w <= 0.0
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.floats(0.001, 0.049), st.floats(-math.pi, math.pi), st.floats(0.0, 1.0))
+def test_a_robot_inside_its_safety_margin_moves_without_closing_in(gap, th, v0):
+    # a wall along y = 2 (the bottom rows blocked), the robot's centre radius + gap above it: closer than its
+    # safety margin. With the full margin every trajectory, turning on the spot included, was discarded and
+    # the robot stood there for good; now one is chosen, and it comes no nearer than the gap less
+    # MARGIN_SLACK_M, and never nearer than the radius
+    from ibjps.local.dwa import MARGIN_SLACK_M
+
+    blocked = np.zeros((12, 12), bool)
+    blocked[-2:, :] = True  # rows 10, 11 = world y in [0, 2)
+    lm = LocalMap(ibjps.GridMap(blocked))
+    r = DWA.robot.robot_radius
+    pose = (6.0, 2.0 + r + gap, th)
+    circles = DWA.circles_at(*lm.arrays(), lm.tf, pose)
+    assert circles[0, 2] == pytest.approx(r + max(0.0, gap - MARGIN_SLACK_M), abs=1e-9)
+    if math.sin(th) < 0:
+        v0 = 0.0  # (driving at the wall it could not brake in time: stopped, it can always turn away)
+    res = DWA.compute(lm, pose, (v0, 0.0), (6.0, 8.0), np.array([pose[:2], (6.0, 8.0)]))
+    assert res.status == "ok"
+    i = res.chosen
+    worst = min(p[1] for p in _poses(DWA, pose, res.v, res.w, res.samples_vt[i], res.samples_wt[i])) - 2.0 - r
+    assert worst >= max(0.0, gap - MARGIN_SLACK_M) - 1e-6
+    # outside the margin nothing changes
+    assert DWA.circles_at(*lm.arrays(), lm.tf, (6.0, 2.0 + r + 0.06, th)) is DWA.circles

@@ -254,3 +254,14 @@ def test_an_unknown_static_obstacle_beside_a_moving_one_is_never_taken_for_a_mov
     assert static_confirmed > 50  # the jumping centroid is there to be fooled by
     assert real > 150  # and the real one is tracked (174 of 300 steps; it hides behind the cell at times)
 
+
+def test_a_robot_stopped_at_its_safety_margin_beside_a_corner_drives_on():
+    # Seed 9080 of the suite: the robot stopped 0.30 m (radius 0.25 + margin 0.05) above a wall's top face,
+    # just right of its corner, the path going left round the corner and down. It aimed at a path point past
+    # the corner along a line that keeps the radius but not the margin, could drive none of it, and aborted
+    # after its recoveries; 0.27 m from the wall (inside the margin) no trajectory at all was allowed
+    grid = ibjps.maps.bundled("complex30")
+    for y in (14.27, 14.30):
+        r = simulate(World(grid), (21.18, y, -2.9), (20.5, 10.5), max_time_s=30.0)
+        assert r.outcome == "reached", (y, r.outcome, r.reason)
+        assert r.min_clearance_m > 0.0

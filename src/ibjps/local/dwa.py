@@ -50,7 +50,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from ibjps.local.costmap import SQRT1_2, LocalMap, segment_clearance, world_to_grid
+from ibjps.local.costmap import SQRT1_2, LocalMap, point_clearance, segment_clearance, world_to_grid
 from ibjps.local.params import DWAParams
 from ibjps.local.robot import FourWheelDiffDrive
 
@@ -86,6 +86,10 @@ def _toward(a, b, step):
     if b < a - step:
         return a - step
     return b
+
+
+#: how much nearer than it already is a robot inside its safety margin may come (m; see circles_at)
+MARGIN_SLACK_M = 0.005
 
 
 @njit(cache=True)
@@ -329,6 +333,29 @@ class DWAPlanner:
         self.weights = np.array([p.tau, p.heading_weight, p.goal_weight, p.path_weight, p.occdist_weight])
         self.reach = self.robot.max_vel_x * p.sim_time
 
+    def circles_at(self, blocked: np.ndarray, dist_lb: np.ndarray, tf, pose) -> np.ndarray:
+        """The collision circles for the robot at ``pose`` on the map ``(blocked, dist_lb)`` of
+        :meth:`LocalMap.arrays` (``tf`` its transform): its radius plus ``safety_margin``, except that
+        when it stands closer than that to an obstacle (put there, or pushed by what the controller cannot
+        foresee), the margin shrinks to the gap it has. A trajectory may then keep or widen that gap but not
+        narrow it; with the full margin every trajectory, even turning on the spot, is discarded and the
+        robot can never move away (a robot 0.27 m from a wall, radius 0.25 m, stood still for good)."""
+        x, y, th = (float(c) for c in pose)
+        c, s = math.cos(th), math.sin(th)
+        base = self.robot.collision_circles()
+        margin = self.params.safety_margin
+        cap = (float(base[:, 2].max()) + margin) / tf[4] + 2.0
+        gap = math.inf
+        for ox, oy, rad in base:
+            gx, gy = world_to_grid(x + c * ox - s * oy, y + s * ox + c * oy, tf)
+            gap = min(gap, point_clearance(blocked, dist_lb, gx, gy, cap) * tf[4] - rad)
+        if gap >= margin + 1e-6:  # (a robot stopped just at the margin counts as inside it)
+            return self.circles
+        # less a few millimetres: a robot turned to within a hundredth of a radian of "along the wall" still
+        # closes in a little on the way; it never comes nearer than its radius
+        base[:, 2] += max(0.0, gap - MARGIN_SLACK_M)
+        return np.ascontiguousarray(base)
+
     def window(self, v0: float, w0: float) -> tuple[float, float, float, float]:
         """The dynamic window ``(v_lo, v_hi, w_lo, w_hi)`` reachable from ``(v0, w0)`` in one period."""
         r, T = self.robot, self.params.control_period
@@ -426,6 +453,7 @@ class DWAPlanner:
             raise ValueError(f"the robot pose must be finite, got {tuple(pose)}")
         V, W, VT, WT, win = self._all_samples(v0, w0, v_cap=v_cap)
         blocked, dist = local_map.arrays(exclude)
+        circles = self.circles_at(blocked, dist, local_map.tf, (x0, y0, th0))
         path = np.ascontiguousarray(np.asarray(path_xy, dtype=np.float64).reshape(-1, 2))
         if len(path) == 0:
             path = np.array([[float(c) for c in local_goal]])
@@ -439,7 +467,7 @@ class DWAPlanner:
         p, r = self.params, self.robot
         dt = p.sim_time / p.sim_steps
         dv, dw = r.acc_lim_x * dt, r.acc_lim_theta * dt
-        i = evaluate(x0, y0, th0, V, W, VT, WT, dv, dw, dt, p.sim_steps, self.circles, blocked, dist,
+        i = evaluate(x0, y0, th0, V, W, VT, WT, dv, dw, dt, p.sim_steps, circles, blocked, dist,
                      local_map.tf, gx, gy, path, path_s, self.weights, self.reach, p.occ_range, moving,
                      False, check_all, cost, gap, valid)
         if i < 0 and len(moving) and v_cap is not None:
@@ -447,7 +475,7 @@ class DWAPlanner:
             # comes before the obstacle that might come out of hiding, so the whole window is tried
             V, W, VT, WT, win = self._all_samples(v0, w0)
             cost, gap, valid = np.empty(len(V)), np.empty(len(V)), np.empty(len(V), dtype=np.bool_)
-            i = evaluate(x0, y0, th0, V, W, VT, WT, dv, dw, dt, p.sim_steps, self.circles, blocked, dist,
+            i = evaluate(x0, y0, th0, V, W, VT, WT, dv, dw, dt, p.sim_steps, circles, blocked, dist,
                          local_map.tf, gx, gy, path, path_s, self.weights, self.reach, p.occ_range, moving,
                          False, check_all, cost, gap, valid)
         if i < 0 and len(moving):
@@ -455,7 +483,7 @@ class DWAPlanner:
             v_back = max(r.escape_vel, v0 - r.acc_lim_x * p.control_period)
             V2, W2, VT2, WT2, _ = self._all_samples(v0, w0, v_min=v_back)
             cost2, gap2, valid2 = np.empty(len(V2)), np.empty(len(V2)), np.empty(len(V2), dtype=np.bool_)
-            k = evaluate(x0, y0, th0, V2, W2, VT2, WT2, dv, dw, dt, p.sim_steps, self.circles, blocked, dist,
+            k = evaluate(x0, y0, th0, V2, W2, VT2, WT2, dv, dw, dt, p.sim_steps, circles, blocked, dist,
                          local_map.tf, gx, gy, path, path_s, self.weights, self.reach, p.occ_range, moving,
                          True, False, cost2, gap2, valid2)
             if k >= 0:

@@ -35,7 +35,7 @@ import numpy as np
 
 from ibjps.grid.gridmap import GridMap
 from ibjps.local.costmap import SQRT1_2, LocalMap, prune_with_clearance
-from ibjps.local.dwa import DWAPlanner, DWAResult
+from ibjps.local.dwa import MARGIN_SLACK_M, DWAPlanner, DWAResult
 from ibjps.local.occlusion import blind_speed_limit
 from ibjps.local.params import DWAParams
 from ibjps.local.robot import FourWheelDiffDrive, wrap_angle
@@ -143,6 +143,8 @@ class Navigator:
 
     def _reset_goal_state(self):
         self._i = 0
+        #: the robot stands within its safety margin of an obstacle (set each step, see step)
+        self._tight = False
         self._anchor = None  # pose where the oscillation timer last restarted
         self._t_progress = self.t
         self._remaining_at_plan = math.inf
@@ -475,11 +477,13 @@ class Navigator:
         return j_max, j, (float(pts[j, 0]), float(pts[j, 1]))
 
     def _in_sight(self, a, b) -> bool:
-        """The straight line between world points a and b keeps the robot's radius from every obstacle."""
+        """The straight line between world points a and b keeps the robot's radius from every obstacle, and
+        the safety margin too while the robot itself has no more than that margin (see ``_tight``)."""
         from ibjps.local.costmap import segment_clearance
 
         blocked, _ = self.local_map.arrays()
-        need = self.robot.outer_radius_m / self.grid.resolution
+        margin = self.params.safety_margin if self._tight else 0.0
+        need = (self.robot.outer_radius_m + margin) / self.grid.resolution
         ga, gb = self.local_map.to_grid([a, b])
         return bool(segment_clearance(blocked, ga[0], ga[1], gb[0], gb[1], need + 1e-6) >= need)
 
@@ -567,6 +571,14 @@ class Navigator:
 
         # ------------------------------------------------ follow the path with the DWA
         self._track(x, y)
+        # A robot that stands no farther than its safety margin from an obstacle aims only at points it may
+        # drive to in a straight line, margin kept: the DWA asks that of its trajectories. With the radius
+        # alone such a robot, stopped just right of a wall's corner, aimed past the corner along a line it
+        # was not allowed to drive, and stood there until its recoveries ran out (seed 9080 of the suite).
+        # Elsewhere the radius alone: asked everywhere, the margin changed where robots wait, and in one
+        # suite run (7050) that put the robot in the way of an obstacle coming out of view.
+        r_margin = self.robot.outer_radius_m + self.params.safety_margin
+        self._tight = bool(self.local_map.clearance([(x, y)], cap_m=r_margin + 1.0)[0] < r_margin + MARGIN_SLACK_M)
         j_look, j, local_goal = self._local_goal(x, y)
         # facing away from the local goal while (nearly) stopped: turn on the spot first -- a DWA window
         # from rest is too small for a sharp turn, and a curve out of it may not fit between the obstacles
@@ -732,5 +744,6 @@ class Navigator:
         dist_m = self.params.back_off_distance + self.robot.stopping_distance(abs(v))
         steps = max(2, int(math.ceil(dist_m / (0.25 * self.grid.resolution))))
         dt = dist_m / abs(v) / steps
-        return bool(trajectory_free(pose[0], pose[1], pose[2], v, 0.0, dt, steps, self.dwa.circles, blocked, dist,
+        circles = self.dwa.circles_at(blocked, dist, self.local_map.tf, pose)
+        return bool(trajectory_free(pose[0], pose[1], pose[2], v, 0.0, dt, steps, circles, blocked, dist,
                                     self.local_map.tf))
