@@ -22,7 +22,8 @@ One control step, top to bottom:
    (checked), every kept trajectory can also brake to a stop on its own arc before an obstacle: the kept
    set lies inside Fox, Burgard and Thrun's admissible velocities. (A ramp sample is kept only when its
    constant command passes too, so the same holds for it.) The exact test runs in order of cost
-   and stops at the first trajectory that passes (see :func:`evaluate`).
+   and stops at the first trajectory that passes (see :func:`evaluate`). A robot already closer than the
+   margin may keep or widen the gap it has, not narrow it (:meth:`DWAPlanner.circles_at`).
 5. **Score.** ``G(v, w) = tau (alpha Heading + beta Goal + gamma Path + sigma Occ)`` (Eq. 8), each term
    scaled to [0, 1] by a fixed normaliser (not by the spread of the current samples, which would magnify
    meaningless differences):
