@@ -215,7 +215,7 @@ def test_aiming_past_the_goal_ends_the_approach_sooner_and_stops_inside_the_tole
     w = World(ibjps.GridMap(np.zeros((20, 20), dtype=bool), resolution=1.0), np.empty((0, 2), np.int64), ())
     params = DWAParams()
     past = simulate(w, (2.5, 10.5, 0.0), (17.5, 10.5), params=params, max_time_s=60)
-    monkeypatch.setattr(Navigator, "_past_goal", lambda self, x, y: None)
+    monkeypatch.setattr(Navigator, "_past_goal", lambda self, x, y, margin=0.0: None)
     at = simulate(w, (2.5, 10.5, 0.0), (17.5, 10.5), params=params, max_time_s=60)
     assert past.outcome == at.outcome == "reached"
     assert past.time_to_goal_s < at.time_to_goal_s - 1.0, (past.time_to_goal_s, at.time_to_goal_s)

@@ -143,8 +143,6 @@ class Navigator:
 
     def _reset_goal_state(self):
         self._i = 0
-        #: the robot stands within its safety margin of an obstacle (set each step, see step)
-        self._tight = False
         self._anchor = None  # pose where the oscillation timer last restarted
         self._t_progress = self.t
         self._remaining_at_plan = math.inf
@@ -461,33 +459,35 @@ class Navigator:
         j = i + int(np.argmin(np.hypot(seg[:, 0] - x, seg[:, 1] - y)))
         self._i = max(i, j)
 
-    def _local_goal(self, x: float, y: float) -> tuple[int, int, tuple[float, float]]:
+    def _local_goal(self, x: float, y: float, margin: float = 0.0) -> tuple[int, int, tuple[float, float]]:
         """``(j_look, j, local_goal)``: the path index ``lookahead`` metres ahead along the path, and the
         farthest path point up to it that the robot sees -- the straight line to it keeps the robot's radius
-        from every obstacle. The Heading term aims at the visible point (one behind a wall would pull the
-        robot into the wall while the path goes round it); the Goal and Path terms use the path up to
-        ``j_look``."""
+        plus ``margin`` from every obstacle. The Heading term aims at the visible point (one behind a wall
+        would pull the robot into the wall while the path goes round it); the Goal and Path terms use the
+        path up to ``j_look``."""
         pts, s = self.path.points, self.path.s
         look = self.params.lookahead or self.dwa.reach
         j_max = min(len(s) - 1, int(np.searchsorted(s, s[self._i] + look)))
-        for k in range(j_max, self._i, -1):
-            if self._in_sight((x, y), pts[k]):
-                return j_max, k, (float(pts[k, 0]), float(pts[k, 1]))
-        j = min(self._i + 1, len(s) - 1)
+        k = self._farthest_in_sight((x, y), pts[self._i + 1:j_max + 1], margin)
+        j = self._i + 1 + k if k >= 0 else min(self._i + 1, len(s) - 1)
         return j_max, j, (float(pts[j, 0]), float(pts[j, 1]))
 
-    def _in_sight(self, a, b) -> bool:
-        """The straight line between world points a and b keeps the robot's radius from every obstacle, and
-        the safety margin too while the robot itself has no more than that margin (see ``_tight``)."""
+    def _farthest_in_sight(self, a, points, margin: float = 0.0) -> int:
+        """Index of the last of ``points`` (world metres) that the straight line from ``a`` reaches keeping
+        the robot's radius plus ``margin`` from every obstacle, or -1 if none."""
         from ibjps.local.costmap import segment_clearance
 
+        if len(points) == 0:
+            return -1
         blocked, _ = self.local_map.arrays()
-        margin = self.params.safety_margin if self._tight else 0.0
         need = (self.robot.outer_radius_m + margin) / self.grid.resolution
-        ga, gb = self.local_map.to_grid([a, b])
-        return bool(segment_clearance(blocked, ga[0], ga[1], gb[0], gb[1], need + 1e-6) >= need)
+        g = self.local_map.to_grid(np.vstack([np.reshape(a, (1, 2)), np.reshape(points, (-1, 2))]))
+        for k in range(len(g) - 1, 0, -1):
+            if segment_clearance(blocked, g[0, 0], g[0, 1], g[k, 0], g[k, 1], need + 1e-6) >= need:
+                return k - 1
+        return -1
 
-    def _past_goal(self, x: float, y: float) -> tuple[float, float] | None:
+    def _past_goal(self, x: float, y: float, margin: float = 0.0) -> tuple[float, float] | None:
         """A local goal ``2 xy_goal_tolerance`` beyond the goal, on the line from the robot through it, if the
         robot sees it (as :meth:`_local_goal`). The goal counts as reached anywhere within the tolerance, but
         a DWA aimed at the goal itself approaches it exponentially: the constant-velocity trajectory that
@@ -500,7 +500,7 @@ class Navigator:
             return None
         reach = 2.0 * self.params.xy_goal_tolerance
         past = (gx + (gx - x) / d * reach, gy + (gy - y) / d * reach)
-        return past if self._in_sight((x, y), past) else None
+        return past if self._farthest_in_sight((x, y), [past], margin) == 0 else None
 
     def step(self, pose, velocity=(0.0, 0.0), obstacle_xy=None, scan=None, t: float | None = None) -> NavCommand:
         """One control step. ``pose`` = (x, y, yaw), ``velocity`` = (v, w) measured; ``obstacle_xy`` (N, 2)
@@ -577,9 +577,10 @@ class Navigator:
         # was not allowed to drive, and stood there until its recoveries ran out (seed 9080 of the suite).
         # Elsewhere the radius alone: asked everywhere, the margin changed where robots wait, and in one
         # suite run (7050) that put the robot in the way of an obstacle coming out of view.
-        r_margin = self.robot.outer_radius_m + self.params.safety_margin
-        self._tight = bool(self.local_map.clearance([(x, y)], cap_m=r_margin + 1.0)[0] < r_margin + MARGIN_SLACK_M)
-        j_look, j, local_goal = self._local_goal(x, y)
+        r_margin = self.robot.outer_radius_m + p.safety_margin
+        tight = self.local_map.clearance([(x, y)], cap_m=r_margin + 1.0)[0] < r_margin + MARGIN_SLACK_M
+        sight_margin = p.safety_margin if tight else 0.0
+        j_look, j, local_goal = self._local_goal(x, y, sight_margin)
         # facing away from the local goal while (nearly) stopped: turn on the spot first -- a DWA window
         # from rest is too small for a sharp turn, and a curve out of it may not fit between the obstacles
         err = wrap_angle(math.atan2(local_goal[1] - y, local_goal[0] - x) - yaw)
@@ -589,7 +590,7 @@ class Navigator:
             return NavCommand(cmd.v, cmd.w, DRIVING, replanned, cmd.reason, local_goal)
         seg = self.path.points[self._i:j_look + 1]
         if j == len(self.path.s) - 1:
-            past = self._past_goal(x, y)
+            past = self._past_goal(x, y, sight_margin)
             if past is not None:
                 local_goal = past
                 seg = np.vstack([seg, past])

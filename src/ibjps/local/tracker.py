@@ -76,12 +76,6 @@ def cluster_labels(xy: np.ndarray, link_m: float) -> np.ndarray:
     return connected_components(csr_matrix(d <= link_m), directed=False)[1]
 
 
-def cluster_points(xy: np.ndarray, link_m: float) -> list[np.ndarray]:
-    """Groups of points (single linkage: chained within ``link_m``)."""
-    labels = cluster_labels(xy, link_m)
-    return [xy[labels == k] for k in range(labels.max() + 1)] if len(xy) else []
-
-
 class ObstacleTracker:
     """Tracks of obstacles seen in successive scans (world metres, seconds)."""
 
@@ -117,8 +111,8 @@ class ObstacleTracker:
         finite = np.isfinite(pts).all(axis=1)
         pts, dyn = pts[finite], dyn[finite]
         labels = cluster_labels(pts, self.link_m)
-        clusters = [(pts[labels == k], bool(dyn[labels == k].any())) for k in range(labels.max() + 1)] if len(
-            pts) else []
+        groups = range(labels.max() + 1) if len(labels) else range(0)
+        clusters = [(pts[labels == k], bool(dyn[labels == k].any())) for k in groups]
         old = [tr for tr in self.tracks if t - tr.t <= self.max_age_s]
         centroids = [c.mean(axis=0) for c, _ in clusters]
         # established tracks choose first (confirmed moving ones, then the longest watched), each the nearest
