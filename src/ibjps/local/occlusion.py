@@ -91,7 +91,7 @@ def _safe(px, py, v, obstacle_vel, reaction_time, decel, clearance):
     if v <= 0.0:
         return True  # a robot that stands still drives into nothing
     t_stop = reaction_time + v / decel
-    n = 24
+    n = 64
     # between two samples the gap (distance - clearance - obstacle_vel t) falls by at most (v + obstacle_vel)
     # times the half-step: that much is kept in hand
     slack = 0.5 * (v + obstacle_vel) * t_stop / n
