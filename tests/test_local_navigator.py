@@ -199,9 +199,11 @@ def test_passing_a_blind_side_street_the_robot_slows_down_enough_to_stop():
             r = simulate(world, (33.5, 45.5, math.pi), (17.5, 45.5), params=params, max_time_s=73.0)
             corner = (r.x > 25.0) & (r.x < 26.0) & (np.abs(r.y - 45.5) < 0.6)
             blind[name, phase] = (r.outcome, r.robot_at_fault, float(np.max(np.abs(r.v[corner]), initial=0.0)))
-    # without the limit the robot passes the corner at full speed and runs into the obstacle
-    assert blind["unlimited", 2.5][:2] == ("collision", True), blind
+    # without the limit the robot passes the corner at full speed. (It used to run into the obstacle then;
+    # now a track that comes into view on the line of one lost from sight counts as moving from its first
+    # scan, and that 0.15 s earlier the robot gets out of its way.)
     assert blind["unlimited", 2.5][2] > 1.4, blind
+    assert not any(fault for _, fault, _ in blind.values()), blind
     # with it, the robot gets through both times; where it came past the block's end, it came slowly
     assert [blind["limited", phase][0] for phase in (1.5, 2.5)] == ["reached", "reached"], blind
     assert 0.0 < blind["limited", 1.5][2] < 1.2, blind
@@ -265,3 +267,31 @@ def test_a_robot_stopped_at_its_safety_margin_beside_a_corner_drives_on():
         r = simulate(World(grid), (21.18, y, -2.9), (20.5, 10.5), max_time_s=30.0)
         assert r.outcome == "reached", (y, r.outcome, r.reason)
         assert r.min_clearance_m > 0.0
+
+
+def test_a_robot_beside_the_lane_of_a_shuttle_gone_out_of_sight_waits_before_crossing(monkeypatch):
+    # The robot has watched a shuttle along y = 5 until it went out of sight (round a corner, behind
+    # something: in this world it is simply gone). It may be anywhere on its lane, so the robot waits
+    # before crossing for two round trips of the lane; without that rule it crosses at once (seed 9021 of
+    # the suite crossed so, and the obstacle came back into it).
+    import ibjps.local.tracker as tracker_module
+    from ibjps.sim.world import MovingObstacle
+    from test_local_tracker import DT, faces
+
+    grid = ibjps.GridMap(np.zeros((40, 40), dtype=bool), resolution=0.25)
+    ob = MovingObstacle((3.0, 5.0), (7.0, 5.0), 1.5, 0.3)
+    crossed, kept = {}, tracker_module.LOST_LANE_ROUNDS
+    for rounds in (kept, 0.0):
+        monkeypatch.setattr(tracker_module, "LOST_LANE_ROUNDS", rounds)
+        nav = Navigator(grid)
+        for k in range(int(round(10.0 / DT)) + 1):  # watched from t = -10 s to 0 s
+            nav.tracker.update(faces(ob, k * DT), k * DT - 10.0)
+        (tr,) = nav.tracker.moving_tracks()
+        (lane,) = nav.tracker.lanes()
+        window = rounds * 2.0 * math.hypot(lane[2] - lane[0], lane[3] - lane[1]) / tr.typical_speed
+        r = simulate(World(grid), (5.0, 3.5, math.pi / 2), (5.0, 7.5), navigator=nav, max_time_s=40.0)
+        assert r.outcome == "reached", (rounds, r.outcome, r.reason)
+        in_lane = np.abs(r.y - 5.0) < lane[4] + 0.25
+        crossed[rounds] = float(r.t[np.argmax(in_lane)])
+        assert crossed[rounds] >= min(window, nav.tracker.memory_s) - 0.5, (rounds, crossed, window)
+    assert crossed[0.0] < 1.5 < 4.0 < crossed[kept], crossed

@@ -221,3 +221,64 @@ def test_a_moving_track_survives_a_scan_in_which_its_hits_split_in_two():
         tracker.update(face(t), t)
         (tr,) = tracker.moving_tracks()
         assert len(tr.history) > watched and tr.x == pytest.approx(t, abs=0.05)
+
+
+def test_a_moving_obstacle_passing_a_static_one_is_not_merged_with_it():
+    # An unknown static obstacle (its hits never where free space was seen) 0.36 m beside a shuttle's lane:
+    # nearer than link_m, so one cluster would hold both, and its centroid would follow neither (seed 11016
+    # of the suite: the robot evaded that merged track and drove into the real obstacle). Flagged hits keep
+    # them apart; without flags (every hit counts as dynamic) they merge, which shows what the test tests.
+    ob = MovingObstacle((-3.0, 0.0), (3.0, 0.0), 1.0, 0.24)
+    u = np.arange(-0.5, 0.5 + 1e-9, 0.05)
+    wall = np.stack([u, np.full_like(u, 0.6)], 1)  # the lit face of a 1 m square centred at (0, 1.1)
+    worst = {}
+    for flagged in (True, False):
+        tracker = ObstacleTracker()
+        worst[flagged] = 0.0
+        for k in range(int(round(6.0 / DT)) + 1):
+            t = k * DT
+            moving = faces(ob, t)
+            pts = np.concatenate([moving, wall])
+            dyn = np.r_[np.ones(len(moving), bool), np.zeros(len(wall), bool)] if flagged else None
+            tracker.update(pts, t, dynamic=dyn)
+            if t < 1.0:
+                continue
+            true = ob.position(t)
+            err = min(math.dist((tr.x, tr.y), true) for tr in tracker.tracks)
+            worst[flagged] = max(worst[flagged], err)
+            if flagged:
+                (tr,) = tracker.moving_tracks(dynamic_s=5.0)
+                assert math.dist((tr.x, tr.y), true) < 0.3
+                assert any(abs(s.x) < 0.05 and abs(s.y - 0.6) < 0.05 for s in tracker.tracks)
+    assert worst[True] < 0.3 < worst[False]
+
+
+def test_a_shuttle_lost_from_sight_is_kept_on_its_lane_and_is_moving_when_seen_again():
+    ob = MovingObstacle((-1.0, 0.0), (1.0, 0.0), 1.5, 0.3)
+    tracker = watch(ob, 10.0)
+    (lane,) = tracker.lanes()
+    (seen,) = tracker.moving_tracks()
+    assert 1.0 < seen.typical_speed < 1.6
+    assert not len(tracker.lost_lanes(10.0)), "a track in sight is predicted from its motion, not its lane"
+    t_lost = 10.0
+    t = t_lost
+    while t < t_lost + 20.0:  # hidden (behind a corner): scans with nothing on it
+        t += DT
+        tracker.update(np.empty((0, 2)), t)
+        hidden = tracker.lost_lanes(t)
+        if t - t_lost > tracker.max_age_s + DT and len(hidden):
+            (row,) = hidden
+            assert row[:5] == pytest.approx(lane, abs=1e-9) and row[5] == seen.typical_speed
+            kept = t
+    length = math.hypot(lane[2] - lane[0], lane[3] - lane[1])
+    # kept for two round trips of the lane at the obstacle's speed, counted from when it was last seen
+    assert kept - t_lost == pytest.approx(2 * 2 * length / seen.typical_speed, abs=2 * DT)
+    # seen again on its lane (within memory_s) it counts as moving from its first scan, at its speed
+    tracker = watch(ob, 10.0)
+    for k in range(1, 41):
+        tracker.update(np.empty((0, 2)), 10.0 + k * DT)
+    t = 12.0 + DT
+    tracker.update(faces(ob, t), t)
+    (tr,) = tracker.moving_tracks()
+    assert tr.moving_count == 0 and tr.typical_speed == seen.typical_speed
+    assert not len(tracker.lost_lanes(t)), "the obstacle is in sight again: its lane is no longer the guess"

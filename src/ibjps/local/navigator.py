@@ -414,6 +414,20 @@ class Navigator:
         mask[cells[near.any(axis=1), 0], cells[near.any(axis=1), 1]] = True
         return [tr for tr, keep in zip(tracks, near.any(axis=0), strict=True) if keep], mask
 
+    def _predicted(self, moving) -> np.ndarray:
+        """(K, sim_steps, 6) capsules where the DWA must not be (see :func:`predict`): the moving tracks, and
+        the whole lane of each one just lost from sight (:meth:`ObstacleTracker.lost_lanes`), where it may
+        still be: without that a robot beside a lane crossed it while the obstacle was hidden behind a
+        corner, and the obstacle came back (seed 9021 of the suite)."""
+        times = self.dwa.times()
+        predicted = predict(moving, times, self.params.moving_uncertainty)
+        lanes = self.tracker.lost_lanes(self.t)
+        if not len(lanes):
+            return predicted
+        hidden = np.repeat(lanes[:, None, :], len(times), axis=1)
+        hidden[:, :, 4] += self.params.moving_uncertainty * lanes[:, 5:6] * times[None, :]
+        return np.concatenate([predicted, hidden])
+
     def _transient(self) -> np.ndarray:
         """(H, W) bool: sensed cells that hold a tracked moving obstacle (see :meth:`_moving_obstacles`). They
         do not trigger a replan and are not planned around (the DWA waits for them to pass)."""
@@ -605,7 +619,7 @@ class Navigator:
             near = np.hypot(cells[:, 1] - g[0], cells[:, 0] - g[1]) <= reach
             exclude = np.zeros_like(transient)
             exclude[cells[near, 0], cells[near, 1]] = True
-        predicted = predict(moving, self.dwa.times(), p.moving_uncertainty)
+        predicted = self._predicted(moving)
         v_cap = self.blind_speed_limit(pose, transient)
         res = self.dwa.compute(self.local_map, pose, velocity, local_goal, seg, moving=predicted, exclude=exclude,
                                v_cap=v_cap)

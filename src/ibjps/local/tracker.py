@@ -65,15 +65,30 @@ class Track:
         return math.hypot(self.vx, self.vy)
 
 
-def cluster_labels(xy: np.ndarray, link_m: float) -> np.ndarray:
-    """(N,) group number of each point (single linkage: chained within ``link_m``), from 0."""
+def cluster_labels(xy: np.ndarray, link_m: float, dynamic=None, cross_link_m: float | None = None) -> np.ndarray:
+    """(N,) group number of each point (single linkage: chained within ``link_m``), from 0. With ``dynamic``
+    (N,) bool, a dynamic point and a static one link only within ``cross_link_m``."""
     if len(xy) == 0:
         return np.zeros(0, dtype=np.int64)
     from scipy.sparse import csr_matrix
     from scipy.sparse.csgraph import connected_components
 
     d = np.hypot(xy[:, None, 0] - xy[None, :, 0], xy[:, None, 1] - xy[None, :, 1])
-    return connected_components(csr_matrix(d <= link_m), directed=False)[1]
+    linked = d <= link_m
+    if dynamic is not None and cross_link_m is not None:
+        dyn = np.asarray(dynamic, dtype=bool)
+        linked &= (dyn[:, None] == dyn[None, :]) | (d <= cross_link_m)
+    return connected_components(csr_matrix(linked), directed=False)[1]
+
+
+#: hits where free space was seen shortly before (an obstacle moved there) and hits where it was not link into one
+#: cluster only within this distance, metres (within ``link_m`` otherwise)
+CROSS_LINK_M = 0.25
+#: a track counts as moving for this long after it was last confirmed moving, s (a shuttle slows through zero
+#: where it turns back)
+MOVING_HOLD_S = 1.5
+#: a moving track lost from sight is taken to be anywhere on its lane for this many round trips of it
+LOST_LANE_ROUNDS = 2.0
 
 
 class ObstacleTracker:
@@ -110,7 +125,10 @@ class ObstacleTracker:
             raise ValueError(f"dynamic has {len(dyn)} flags for {len(pts)} points")
         finite = np.isfinite(pts).all(axis=1)
         pts, dyn = pts[finite], dyn[finite]
-        labels = cluster_labels(pts, self.link_m)
+        # an obstacle passing an unknown static one within link_m would merge with it into one wide track whose
+        # centroid moves with neither (seed 11016: the robot evaded that and drove into the real one); hits on
+        # one surface lie a beam's spacing apart (2 degrees: 0.1 m at 3 m), closer than CROSS_LINK_M
+        labels = cluster_labels(pts, self.link_m, dyn, CROSS_LINK_M)
         groups = range(labels.max() + 1) if len(labels) else range(0)
         clusters = [(pts[labels == k], bool(dyn[labels == k].any())) for k in groups]
         old = [tr for tr in self.tracks if t - tr.t <= self.max_age_s]
@@ -178,26 +196,50 @@ class ObstacleTracker:
                 continue
             tr.axis, tr.line_known, tr.turns = old.axis, True, list(old.turns)
             tr.direction, tr.extreme = 0, (tr.x, tr.y)
+            # the same obstacle seen again: moving as it was, at its speed. A new track needs `confirm` scans to
+            # count as moving, and in those the robot predicts nothing on the lane: coming out of a side street
+            # (tests/test_local_navigator.py, the blind side street), the obstacle was then 0.15 s nearer
+            # when the robot began to get out of its way, and it ran into it
+            if old.t - old.moving_t <= MOVING_HOLD_S:
+                tr.moving_t, tr.typical_speed = tr.t, old.typical_speed
             del self.lost[k]
             break
         return tr
+
+    def lost_lanes(self, t: float, rounds: float | None = None) -> np.ndarray:
+        """(K, 6) ``[ax, ay, bx, by, radius, speed]`` of the lanes (see :meth:`lanes`) of moving tracks lost
+        within ``rounds`` round trips of their lane at their typical speed (and within ``memory_s``): the
+        obstacle went out of sight, round a corner or behind something, and may be anywhere on its lane.
+        ``rounds`` defaults to LOST_LANE_ROUNDS."""
+        rounds = LOST_LANE_ROUNDS if rounds is None else rounds
+        rows = []
+        for tr in self.lost:
+            if tr.typical_speed <= self.min_speed or t - tr.t > self.memory_s or tr.t - tr.moving_t > MOVING_HOLD_S:
+                continue
+            for lane in self._lanes_of(tr):
+                length = math.hypot(lane[2] - lane[0], lane[3] - lane[1])
+                if t - tr.t <= rounds * 2.0 * length / tr.typical_speed:
+                    rows.append((*lane, tr.typical_speed))
+        return np.array(rows, dtype=float).reshape(-1, 6)
 
     def lanes(self) -> list[tuple[float, float, float, float, float]]:
         """``(ax, ay, bx, by, radius)`` of every line an obstacle has been seen shuttling along (two turning
         points known), lost tracks included: the obstacle may be anywhere on the segment a-b. Only tracks
         that were ever seen where free space had been (``dynamic_t``) have lanes."""
-        out = []
-        for tr in self.tracks + self.lost:
-            if not tr.line_known or len(tr.turns) < 2 or tr.dynamic_t == -math.inf:
-                continue
-            ax, ay = tr.axis
-            along = [(q[0] - tr.x) * ax + (q[1] - tr.y) * ay for q in tr.turns]
-            lo, hi = min(along), max(along)
-            if hi - lo < 0.5:
-                continue
-            out.append((tr.x + (lo - TURN_MARGIN_M) * ax, tr.y + (lo - TURN_MARGIN_M) * ay,
-                        tr.x + (hi + TURN_MARGIN_M) * ax, tr.y + (hi + TURN_MARGIN_M) * ay, tr.radius))
-        return out
+        return [lane for tr in self.tracks + self.lost for lane in self._lanes_of(tr)]
+
+    @staticmethod
+    def _lanes_of(tr: Track) -> list[tuple[float, float, float, float, float]]:
+        """The track's lane as a one-element list, or [] when it has none."""
+        if not tr.line_known or len(tr.turns) < 2 or tr.dynamic_t == -math.inf:
+            return []
+        ax, ay = tr.axis
+        along = [(q[0] - tr.x) * ax + (q[1] - tr.y) * ay for q in tr.turns]
+        lo, hi = min(along), max(along)
+        if hi - lo < 0.5:
+            return []
+        return [(tr.x + (lo - TURN_MARGIN_M) * ax, tr.y + (lo - TURN_MARGIN_M) * ay,
+                 tr.x + (hi + TURN_MARGIN_M) * ax, tr.y + (hi + TURN_MARGIN_M) * ay, tr.radius)]
 
     def _learn_line(self, tr: Track, t: float) -> None:
         """Update the track's typical speed and line of motion, and record a turning point once it has come
@@ -248,13 +290,13 @@ class ObstacleTracker:
                 tr.turns = (turns + [(*tr.extreme, seen)])[-self.max_turns:]
             tr.direction, tr.run_from, tr.extreme = -tr.direction, tr.extreme, (tr.x, tr.y)
 
-    def moving_tracks(self, hold_s: float = 1.5, dynamic_s: float = math.inf) -> list[Track]:
+    def moving_tracks(self, hold_s: float = MOVING_HOLD_S, dynamic_s: float = math.inf) -> list[Track]:
         """The tracks confirmed moving within the last ``hold_s`` seconds and seen where free space had been
         within the last ``dynamic_s`` seconds (inf: that is not asked)."""
         return [tr for tr in self.tracks if (tr.moving_count >= self.confirm or tr.t - tr.moving_t <= hold_s)
                 and tr.t - tr.dynamic_t <= dynamic_s]
 
-    def moving(self, hold_s: float = 1.5) -> np.ndarray:
+    def moving(self, hold_s: float = MOVING_HOLD_S) -> np.ndarray:
         """(K, 5) ``[x, y, vx, vy, radius]`` of the tracks confirmed moving within the last ``hold_s``."""
         rows = [[tr.x, tr.y, tr.vx, tr.vy, tr.radius] for tr in self.moving_tracks(hold_s)]
         return np.array(rows, dtype=float).reshape(-1, 5)
