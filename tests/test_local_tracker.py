@@ -261,7 +261,7 @@ def test_a_shuttle_lost_from_sight_is_kept_on_its_lane_and_is_moving_when_seen_a
     assert 1.0 < seen.typical_speed < 1.6
     assert not len(tracker.lost_lanes(10.0)), "a track in sight is predicted from its motion, not its lane"
     t_lost = 10.0
-    t = t_lost
+    t, kept = t_lost, None
     while t < t_lost + 20.0:  # hidden (behind a corner): scans with nothing on it
         t += DT
         tracker.update(np.empty((0, 2)), t)
@@ -270,6 +270,7 @@ def test_a_shuttle_lost_from_sight_is_kept_on_its_lane_and_is_moving_when_seen_a
             (row,) = hidden
             assert row[:5] == pytest.approx(lane, abs=1e-9) and row[5] == seen.typical_speed
             kept = t
+    assert kept is not None, "the lost track's lane was never given"
     length = math.hypot(lane[2] - lane[0], lane[3] - lane[1])
     # kept for two round trips of the lane at the obstacle's speed, counted from when it was last seen
     assert kept - t_lost == pytest.approx(2 * 2 * length / seen.typical_speed, abs=2 * DT)

@@ -13,8 +13,9 @@ Per control step (:meth:`Navigator.step`):
    never falls back to a waypoint behind the robot); the local goal is the farthest path point within
    ``lookahead`` that the robot sees;
 4. the DWA chooses (v, w), keeping clear of the moving obstacles as the tracker predicts them (capsules
-   along their lines of motion, see :func:`~ibjps.local.tracker.predict`), no faster than lets the robot
-   stop before an obstacle coming out from where it cannot see (:mod:`~ibjps.local.occlusion`);
+   along their lines of motion, see :func:`~ibjps.local.tracker.predict`, and the whole lane of a shuttle
+   just gone out of sight), no faster, when the blind-corner limit is on, than lets the robot stop before
+   an obstacle coming out from where it cannot see (:mod:`~ibjps.local.occlusion`);
 5. a watchdog turns "no movement for ``oscillation_timeout``" or "no valid trajectory for
    ``controller_patience``" into recovery behaviours (clear far sensed obstacles and replan, rotate in
    place, back off, clear all and replan); after ``max_recoveries`` of them in a row without progress the

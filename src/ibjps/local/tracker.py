@@ -1,7 +1,9 @@
 """A small tracker of moving obstacles from laser hits, so the DWA can keep out of where they are going.
 
-Each scan: the hits that are not on the known map are clustered (single linkage within ``link_m``); each
-cluster is matched to the nearest track from the previous scan within a gate; a track's velocity is the
+Each scan: the hits that are not on the known map are clustered (single linkage within ``link_m``; a hit
+where free space was seen shortly before and one where it was not only within CROSS_LINK_M, so a moving
+obstacle passing a static one is not merged with it); each cluster is matched to the nearest track from
+the previous scan within a gate; a track's velocity is the
 smoothed displacement of its centroid. A track counts as moving once its speed has stayed above
 ``min_speed`` for ``confirm`` scans. Centroids of partly seen obstacles jitter, so the speed threshold and
 the smoothing keep parked obstacles from being predicted to drive off; a false "moving" only makes the
@@ -15,7 +17,8 @@ an interval of its line (a capsule): at constant speed to a known turning point,
 turning point is known ahead, the obstacle may turn back at any moment, so the interval reaches back as far
 as it reaches forward (bounded by a known turning point behind). The radius grows with the time ahead. The
 more often an obstacle has been seen turning at a point, the less slack the prediction leaves there (see
-TURN_SETTLED).
+TURN_SETTLED). A shuttle that goes out of sight may be anywhere on its lane for a while
+(:meth:`ObstacleTracker.lost_lanes`), and a new track on its line is the same obstacle, moving.
 """
 
 from __future__ import annotations
