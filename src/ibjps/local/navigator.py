@@ -35,12 +35,12 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ibjps.grid.gridmap import GridMap
-from ibjps.local.costmap import SQRT1_2, LocalMap, prune_with_clearance
-from ibjps.local.dwa import MARGIN_SLACK_M, DWAPlanner, DWAResult
+from ibjps.local.costmap import SQRT1_2, LocalMap, prune_with_clearance, segment_clearance
+from ibjps.local.dwa import MARGIN_SLACK_M, DWAPlanner, DWAResult, trajectory_free
 from ibjps.local.occlusion import blind_speed_limit
 from ibjps.local.params import DWAParams
 from ibjps.local.robot import FourWheelDiffDrive, wrap_angle
-from ibjps.local.tracker import ObstacleTracker, predict
+from ibjps.local.tracker import ObstacleTracker, predict, predict_on_lanes
 
 DRIVING = "driving"
 GOAL_REACHED = "goal_reached"
@@ -292,8 +292,6 @@ class Navigator:
         # at the centre of the robot's cell, which may lie behind or beside the robot: join the path at the
         # farthest of its first points (two cells' worth) that the robot reaches in a straight line keeping
         # its clearance, or the Goal and Path terms would pull the robot back to that centre first
-        from ibjps.local.costmap import segment_clearance
-
         pts = densify(np.concatenate([pts, [list(self.goal)]]), self.grid.resolution / 2)
         here = np.array([float(pose[0]), float(pose[1])])
         g_here = self.local_map.to_grid([here])[0]
@@ -420,14 +418,12 @@ class Navigator:
         the whole lane of each one just lost from sight (:meth:`ObstacleTracker.lost_lanes`), where it may
         still be: without that a robot beside a lane crossed it while the obstacle was hidden behind a
         corner, and the obstacle came back (seed 9021 of the suite)."""
-        times = self.dwa.times()
-        predicted = predict(moving, times, self.params.moving_uncertainty)
+        times, growth = self.dwa.times(), self.params.moving_uncertainty
+        predicted = predict(moving, times, growth)
         lanes = self.tracker.lost_lanes(self.t)
         if not len(lanes):
             return predicted
-        hidden = np.repeat(lanes[:, None, :], len(times), axis=1)
-        hidden[:, :, 4] += self.params.moving_uncertainty * lanes[:, 5:6] * times[None, :]
-        return np.concatenate([predicted, hidden])
+        return np.concatenate([predicted, predict_on_lanes(lanes, times, growth)])
 
     def _transient(self) -> np.ndarray:
         """(H, W) bool: sensed cells that hold a tracked moving obstacle (see :meth:`_moving_obstacles`). They
@@ -490,8 +486,6 @@ class Navigator:
     def _farthest_in_sight(self, a, points, margin: float = 0.0) -> int:
         """Index of the last of ``points`` (world metres) that the straight line from ``a`` reaches keeping
         the robot's radius plus ``margin`` from every obstacle, or -1 if none."""
-        from ibjps.local.costmap import segment_clearance
-
         if len(points) == 0:
             return -1
         blocked, _ = self.local_map.arrays()
@@ -754,8 +748,6 @@ class Navigator:
     def _rear_clear(self, pose, v: float) -> bool:
         """The back-off motion (straight back at ``v`` for the rest of the distance plus the braking
         distance) is free: the same exact test as a DWA trajectory."""
-        from ibjps.local.dwa import trajectory_free
-
         blocked, dist = self.local_map.arrays()
         dist_m = self.params.back_off_distance + self.robot.stopping_distance(abs(v))
         steps = max(2, int(math.ceil(dist_m / (0.25 * self.grid.resolution))))

@@ -219,30 +219,29 @@ class ObstacleTracker:
         for tr in self.lost:
             if tr.typical_speed <= self.min_speed or t - tr.t > self.memory_s or tr.t - tr.moving_t > MOVING_HOLD_S:
                 continue
-            for lane in self._lanes_of(tr):
-                length = math.hypot(lane[2] - lane[0], lane[3] - lane[1])
-                if t - tr.t <= rounds * 2.0 * length / tr.typical_speed:
-                    rows.append((*lane, tr.typical_speed))
+            lane = self._lane_of(tr)
+            if lane is not None and t - tr.t <= rounds * 2.0 * math.dist(lane[:2], lane[2:4]) / tr.typical_speed:
+                rows.append((*lane, tr.typical_speed))
         return np.array(rows, dtype=float).reshape(-1, 6)
 
     def lanes(self) -> list[tuple[float, float, float, float, float]]:
         """``(ax, ay, bx, by, radius)`` of every line an obstacle has been seen shuttling along (two turning
         points known), lost tracks included: the obstacle may be anywhere on the segment a-b. Only tracks
         that were ever seen where free space had been (``dynamic_t``) have lanes."""
-        return [lane for tr in self.tracks + self.lost for lane in self._lanes_of(tr)]
+        return [lane for lane in map(self._lane_of, self.tracks + self.lost) if lane is not None]
 
     @staticmethod
-    def _lanes_of(tr: Track) -> list[tuple[float, float, float, float, float]]:
-        """The track's lane as a one-element list, or [] when it has none."""
+    def _lane_of(tr: Track) -> tuple[float, float, float, float, float] | None:
+        """The track's lane (see :meth:`lanes`), or None when it has none."""
         if not tr.line_known or len(tr.turns) < 2 or tr.dynamic_t == -math.inf:
-            return []
+            return None
         ax, ay = tr.axis
         along = [(q[0] - tr.x) * ax + (q[1] - tr.y) * ay for q in tr.turns]
         lo, hi = min(along), max(along)
         if hi - lo < 0.5:
-            return []
-        return [(tr.x + (lo - TURN_MARGIN_M) * ax, tr.y + (lo - TURN_MARGIN_M) * ay,
-                 tr.x + (hi + TURN_MARGIN_M) * ax, tr.y + (hi + TURN_MARGIN_M) * ay, tr.radius)]
+            return None
+        return (tr.x + (lo - TURN_MARGIN_M) * ax, tr.y + (lo - TURN_MARGIN_M) * ay,
+                tr.x + (hi + TURN_MARGIN_M) * ax, tr.y + (hi + TURN_MARGIN_M) * ay, tr.radius)
 
     def _learn_line(self, tr: Track, t: float) -> None:
         """Update the track's typical speed and line of motion, and record a turning point once it has come
@@ -386,6 +385,17 @@ def _turn_range(L_lo: float, L_hi: float, ahead: float, behind: float, margin_ah
                 e = _interval(L, A, B)
                 lo, hi = min(lo, e[0]), max(hi, e[1])
     return lo, hi
+
+
+def predict_on_lanes(lanes, times, growth: float) -> np.ndarray:
+    """(K, len(times), 6) capsules for obstacles that may be anywhere on their lanes ``[ax, ay, bx, by,
+    radius, speed]`` (as :meth:`ObstacleTracker.lost_lanes` gives them): the whole segment at every time,
+    the radius growing as in :func:`predict`."""
+    lanes = np.asarray(lanes, dtype=float).reshape(-1, 6)
+    times = np.asarray(times, dtype=float).reshape(-1)
+    out = np.repeat(lanes[:, None, :], len(times), axis=1)
+    out[:, :, 4] += growth * lanes[:, 5:6] * times[None, :]
+    return out
 
 
 def predict(tracks, times, growth: float) -> np.ndarray:
