@@ -553,6 +553,13 @@ def test_a_stuck_robot_is_aborted_after_its_recoveries(ros):
     thread = threading.Thread(target=stalled_base, daemon=True)
     thread.start()
     try:
+        # the node must hear the stalled base before the goal: until the new publisher is connected its
+        # last pose is the killed base's, older than odom_timeout on a loaded machine, and the goal would be
+        # refused for that instead ("no recent robot pose")
+        deadline = time.monotonic() + 20.0
+        while pub.get_num_connections() == 0 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        time.sleep(0.5)
         c = ros.client()
         c.send_goal(ros.goal(3.5, 0.5))
         assert c.wait_for_result(ros.rospy.Duration(120)), "no result for a robot that cannot move"
