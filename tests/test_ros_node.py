@@ -437,8 +437,10 @@ def test_map_update_during_a_run_replans(ros):
     assert wait_for(lambda: ros.plans and ros.plans[-1].poses, 5.0)
     first = ros.plans[-1]
     assert max(p.pose.position.y for p in first.poses) < 1.0  # straight across the open map
-    n_plans = len(ros.plans)
     time.sleep(0.5)
+    # counted after the pause: the node may re-plan on the open map meanwhile (a plan published then is
+    # not the answer to the map update; one clean-clone run took such a plan for it)
+    n_plans = len(ros.plans)
     walled = wall_map()
     ros.publish_map(walled)  # a wall appears between the robot and the goal
     assert wait_for(lambda: len(ros.plans) > n_plans, 5.0), "no new ~plan after the map update"
