@@ -130,6 +130,40 @@ def test_a_track_lost_and_seen_again_on_its_line_keeps_what_it_learnt():
     assert not tracker.lanes()
 
 
+def _lost_after_one_turn():
+    """A shuttle on a long lane (-4 <-> 4 m, 1 m/s) watched until it has turned once, at B = 4 m, and run
+    back to 2.5 m; then hidden for 2 s (behind something): it is 0.5 m from A's side of where it was lost."""
+    ob = MovingObstacle((-4.0, 0.0), (4.0, 0.0), 1.0, 0.3)
+    tracker = watch(ob, 9.5)
+    assert len(tracker.tracks[0].turns) == 1
+    t = 9.5
+    for _ in range(40):
+        t += DT
+        tracker.update(np.empty((0, 2)), t)
+    assert not tracker.tracks and len(tracker.lost) == 1
+    return ob, tracker, t + DT
+
+
+def test_a_shuttle_lost_with_one_turning_point_is_recognised_where_it_could_have_got_to():
+    # seen again 2 m farther on, 3.5 m from its one turning point: the same obstacle, which keeps its line
+    # and that turning point (before, a track with one turning point was revived only within 1 m of it, and
+    # a shuttle hidden again and again behind an obstacle never had its lane learnt: seed 15006)
+    ob, tracker, t = _lost_after_one_turn()
+    (tr,) = tracker.update(faces(ob, t), t)
+    assert tr.line_known and len(tr.turns) == 1 and tr.turns[0][0] == pytest.approx(4.0, abs=0.4)
+    assert not tracker.lost
+
+
+@pytest.mark.parametrize("x", [-3.9, 5.5])
+def test_a_new_obstacle_where_the_lost_one_could_not_be_is_a_new_track(x):
+    # on the same line, but 6.4 m away after 2 s at 1 m/s (-3.9), or past the point it turns at (5.5)
+    _, tracker, t = _lost_after_one_turn()
+    u = np.arange(-0.3, 0.31, 0.05)
+    (tr,) = tracker.update(np.stack([x + u, np.full_like(u, -0.3)], 1), t)
+    assert not tr.turns and not tr.line_known
+    assert len(tracker.lost) == 1
+
+
 def test_a_turning_point_bounds_the_prediction_once_seen_twice_and_tighter_once_settled():
     # shuttling -2 <-> 2 m at 1 m/s (8 s a cycle); at 1 m from B heading for it, 2 s and 1.5 s ahead
     ob = MovingObstacle((-2.0, 0.0), (2.0, 0.0), 1.0, 0.3)

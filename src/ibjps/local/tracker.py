@@ -188,15 +188,26 @@ class ObstacleTracker:
         return new
 
     def _revive(self, tr: Track) -> Track:
-        """A new track on the line of a recently lost one (within TURN_LATERAL_M of it, and within its
-        turning points give or take a metre) takes over its line and turning points."""
+        """A new track on the line of a recently lost one (within TURN_LATERAL_M of it; within its two
+        turning points give or take a metre; with one, where the lost one could have got to since, not
+        past that point) takes over its line and turning points."""
         for k, old in enumerate(self.lost):
             ax, ay = old.axis
             if abs((tr.x - old.x) * ay - (tr.y - old.y) * ax) > TURN_LATERAL_M:
                 continue
-            along = [(q[0] - tr.x) * ax + (q[1] - tr.y) * ay for q in old.turns] or [0.0]
-            if min(along) > 1.0 or max(along) < -1.0:
-                continue
+            along = [(q[0] - tr.x) * ax + (q[1] - tr.y) * ay for q in old.turns]
+            if len(along) >= 2:  # its lane is known: within it, give or take a metre
+                if min(along) > 1.0 or max(along) < -1.0:
+                    continue
+            elif along:
+                # one end is known: where the lost obstacle could have got to along its line since it was
+                # lost, not beyond that end (seed 15006: a shuttle behind an unknown obstacle was lost and
+                # seen again 1.2 m farther on, every time as a new track, and its lane was never learnt)
+                o = (old.x - tr.x) * ax + (old.y - tr.y) * ay
+                if abs(o) > max(old.typical_speed, self.min_speed) * (tr.t - old.t) + 1.0:
+                    continue
+                if (along[0] - o) * -o > 0 and abs(o) > abs(along[0] - o) + 1.0:
+                    continue  # it would have gone past the end it turns at
             tr.axis, tr.line_known, tr.turns = old.axis, True, list(old.turns)
             tr.direction, tr.extreme = 0, (tr.x, tr.y)
             # the same obstacle seen again: moving as it was, at its speed. A new track needs `confirm` scans to
