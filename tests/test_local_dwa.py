@@ -43,22 +43,35 @@ def _twist_at(planner, v, w, vt, wt, t):
             w + float(np.clip(wt - w, -r.acc_lim_theta * dt * k, r.acc_lim_theta * dt * k)))
 
 
-def _poses(planner, pose, v, w, vt=None, wt=None, n=600):
-    """n + 1 poses along a sample's trajectory (constant twist without a target), integrated finely."""
+def _braking_twist(planner, v, w, t):
+    """The twist at time t of braking from (v, w) to a stop on the same arc: both scaled by one factor that
+    falls, one roll-out step at a time, as fast as the slower of the two acceleration limits allows."""
+    p, r = planner.params, planner.robot
+    dt = p.sim_time / p.sim_steps
+    n = max(abs(v) / (r.acc_lim_x * dt), abs(w) / (r.acc_lim_theta * dt))
+    f = 0.0 if n == 0 else max(0.0, 1.0 - int(t / dt + 1e-9) / n)
+    return v * f, w * f
+
+
+def _poses(planner, pose, v, w, vt=None, wt=None, n=600, brake=False):
+    """n + 1 poses along a sample's trajectory (constant twist without a target; ``brake``: braking from
+    the command on its arc), integrated finely."""
     vt = v if vt is None else vt
     wt = w if wt is None else wt
     dt = planner.params.sim_time / n
     out = [tuple(pose)]
     for j in range(n):
-        out.append(FourWheelDiffDrive.integrate(out[-1], *_twist_at(planner, v, w, vt, wt, (j + 0.5) * dt), dt))
+        t = (j + 0.5) * dt
+        twist = _braking_twist(planner, v, w, t) if brake else _twist_at(planner, v, w, vt, wt, t)
+        out.append(FourWheelDiffDrive.integrate(out[-1], *twist, dt))
     return out
 
 
-def _rollout_clear(blocked, pose, v, w, planner, n=600, vt=None, wt=None):
+def _rollout_clear(blocked, pose, v, w, planner, n=600, vt=None, wt=None, brake=False):
     """Brute force: the robot's circles along the trajectory at n points keep their radius from every square."""
     H = blocked.shape[0]
     worst = math.inf
-    for x, y, th in _poses(planner, pose, v, w, vt, wt, n):
+    for x, y, th in _poses(planner, pose, v, w, vt, wt, n, brake):
         for ox, oy, rad in planner.circles:
             px, py = x + math.cos(th) * ox - math.sin(th) * oy, y + math.sin(th) * ox + math.cos(th) * oy
             worst = min(worst, brute_clearance(blocked, px - 0.5, H - py - 0.5) - rad)
@@ -88,10 +101,10 @@ def test_a_trajectory_through_an_obstacle_is_never_chosen(seed, footprint):
     if res.status == "ok":
         i = res.chosen
         assert (res.samples_v[i], res.samples_w[i]) == (res.v, res.w)
-        # the trajectory it was chosen for is clear, and so is its constant command (braking on that arc)
+        # the trajectory it was chosen for is clear, and so is braking to a stop on its command's arc
         assert _rollout_clear(blocked, (x, y, th), res.v, res.w, planner,
                               vt=res.samples_vt[i], wt=res.samples_wt[i]) >= -1e-9
-        assert _rollout_clear(blocked, (x, y, th), res.v, res.w, planner) >= -1e-9
+        assert _rollout_clear(blocked, (x, y, th), res.v, res.w, planner, brake=True) >= -1e-9
         assert res.valid[np.argmin(res.cost)] and np.argmin(res.cost) == i
     else:
         assert res.status == "no_trajectory" and not res.valid.any()
@@ -101,10 +114,11 @@ def test_a_trajectory_through_an_obstacle_is_never_chosen(seed, footprint):
     ramps = np.flatnonzero((res.samples_vt != res.samples_v) | (res.samples_wt != res.samples_w))
     assert len(ramps) > 0
     for i in np.concatenate([rng.choice(len(res.valid), 5, replace=False), rng.choice(ramps, 3)]):
-        # a ramp sample is kept when its trajectory and its constant command (for braking) are both clear
+        # a ramp sample is kept when its trajectory and braking on its command's arc are both clear
         clear = min(_rollout_clear(blocked, (x, y, th), res.samples_v[i], res.samples_w[i], planner, n=300,
                                    vt=res.samples_vt[i], wt=res.samples_wt[i]),
-                    _rollout_clear(blocked, (x, y, th), res.samples_v[i], res.samples_w[i], planner, n=300))
+                    _rollout_clear(blocked, (x, y, th), res.samples_v[i], res.samples_w[i], planner, n=300,
+                                   brake=True))
         if res.valid[i]:
             assert clear >= -1e-9
         elif clear > 0.02:  # discarded: the exact test saw a collision brute force confirms (or a near miss)
@@ -240,6 +254,27 @@ def test_from_a_standstill_a_ramp_crosses_a_lane_before_the_obstacle_returns():
     crossing = [k for k in np.flatnonzero(window & res.valid)
                 if _poses(DWA, (2.0, 10.0, 0.0), res.samples_v[k], res.samples_w[k], n=steps)[-1][0] > 3.0]
     assert not crossing  # no constant-twist trajectory gets across
+
+
+def test_in_a_dead_end_a_ramp_that_brakes_to_a_stop_is_a_valid_trajectory():
+    # a 1 m corridor ending 0.7 m ahead of the robot, which comes in at 0.6 m/s: every constant twist of the
+    # window runs into the end within the horizon, and slowing down to a stop is still a plan the robot can
+    # drive (before, a ramp also had to pass the test at its constant command, so no braking ramp did)
+    blocked = np.ones((20, 20), bool)
+    blocked[9, 1:6] = False  # row 9 is y in [10, 11): free from x = 1 to x = 6
+    lm = LocalMap(ibjps.GridMap(blocked))
+    pose = (5.0, 10.5, 0.0)
+    path = np.array([[5.0, 10.5], [5.6, 10.5]])
+    res = DWA.compute(lm, pose, (0.6, 0.0), (5.6, 10.5), path, check_all=True)
+    ramp = (res.samples_vt != res.samples_v) | (res.samples_wt != res.samples_w)
+    assert not (res.valid & ~ramp).any()  # no window sample
+    assert res.status == "ok" and ramp[res.chosen]
+    i = res.chosen
+    assert res.samples_vt[i] < res.v < 0.6  # slowing down
+    assert _rollout_clear(blocked, pose, res.v, res.w, DWA, vt=res.samples_vt[i], wt=res.samples_wt[i]) >= 0
+    assert _rollout_clear(blocked, pose, res.v, res.w, DWA, brake=True) >= 0
+    # its constant command would not have passed
+    assert _rollout_clear(blocked, pose, res.v, res.w, DWA) < 0
 
 
 @pytest.mark.parametrize("v0, x_line, y0", [(0.9, 3.2, 11.5), (0.6, 2.9, 11.0), (1.2, 3.2, 11.0)])

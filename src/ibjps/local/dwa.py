@@ -20,10 +20,13 @@ One control step, top to bottom:
    steps is an arc whose chord is tested against the blocked squares (segment-to-square distance), with
    the arc's sagitta added. Because ``sim_time`` is at least the braking time ``max_vel_x / acc_lim_x``
    (checked), every kept trajectory can also brake to a stop on its own arc before an obstacle: the kept
-   set lies inside Fox, Burgard and Thrun's admissible velocities. (A ramp sample is kept only when its
-   constant command passes too, so the same holds for it.) The exact test runs in order of cost
-   and stops at the first trajectory that passes (see :func:`evaluate`). A robot already closer than the
-   margin may keep or widen the gap it has, not narrow it (:meth:`DWAPlanner.circles_at`).
+   set lies inside Fox, Burgard and Thrun's admissible velocities. (A ramp sample is kept only when braking
+   from its command to a stop on the command's arc is clear too, :func:`brake_free`: the robot sent that
+   command can always stop as :meth:`DWAPlanner.brake` does. Asking the constant command to be clear for
+   the whole horizon instead, as before, ruled out every ramp that slows down where the window's
+   constant twists run into something -- in a dead end, or evading at a lane's end.) The exact test runs
+   in order of cost and stops at the first trajectory that passes (see :func:`evaluate`). A robot already
+   closer than the margin may keep or widen the gap it has, not narrow it (:meth:`DWAPlanner.circles_at`).
 5. **Score.** ``G(v, w) = tau (alpha Heading + beta Goal + gamma Path + sigma Occ)`` (Eq. 8), each term
    scaled to [0, 1] by a fixed normaliser (not by the spread of the current samples, which would magnify
    meaningless differences):
@@ -134,6 +137,17 @@ def trajectory_free(x0, y0, th0, v, w, dt, steps, circles, blocked, dist_lb, tf)
     return profile_free(x0, y0, th0, v, w, v, w, 0.0, 0.0, dt, steps, circles, blocked, dist_lb, tf)
 
 
+@njit(cache=True)
+def brake_free(x0, y0, th0, v, w, dv, dw, dt, steps, circles, blocked, dist_lb, tf):
+    """Exact collision test of braking from the twist (v, w) to a stop on its arc: both slow down in
+    proportion, as fast as the limits (dv, dw) per step allow -- what :meth:`DWAPlanner.brake` commands."""
+    n = max(abs(v) / dv if dv > 0.0 else 0.0, abs(w) / dw if dw > 0.0 else 0.0)
+    if n <= 0.0:
+        return profile_free(x0, y0, th0, 0.0, 0.0, 0.0, 0.0, dv, dw, dt, 1, circles, blocked, dist_lb, tf)
+    k = min(steps, int(math.ceil(n)) + 1)
+    return profile_free(x0, y0, th0, v, w, 0.0, 0.0, abs(v) / n, abs(w) / n, dt, k, circles, blocked, dist_lb, tf)
+
+
 #: the step whose predicted gap, against the first step's, says how fast an evading trajectory closes in
 EVADE_EARLY = 5
 
@@ -146,8 +160,8 @@ def evaluate(x0, y0, th0, vs, ws, vts, wts, dv, dw, dt, steps, circles, blocked,
     Sample i is the command (vs[i], ws[i]) followed, step by step, by the twist moving towards the target
     (vts[i], wts[i]) by at most (dv, dw) per step: a window sample has its command as target (the classic
     constant-twist DWA trajectory), a ramp sample keeps accelerating (see :meth:`DWAPlanner.ramp_samples`).
-    A ramp sample must also pass the exact test at its constant command, so that braking on the arc of the
-    command stays possible, as for a window sample.
+    A ramp sample must also pass the exact test of braking to a stop on its command's arc
+    (:func:`brake_free`), so that braking stays possible, as for a window sample.
 
     Pass 1 rolls every trajectory out and scores it; the Occ term uses an interpolated clearance (within
     about half a cell of exact) and a point in a blocked cell rules a trajectory out at once. Pass 2 runs
@@ -273,7 +287,7 @@ def evaluate(x0, y0, th0, vs, ws, vts, wts, dv, dw, dt, steps, circles, blocked,
         free = profile_free(x0, y0, th0, vs[i], ws[i], vts[i], wts[i], dv, dw, dt, steps, circles, blocked,
                             dist_lb, tf)
         if free and (vts[i] != vs[i] or wts[i] != ws[i]):
-            free = trajectory_free(x0, y0, th0, vs[i], ws[i], dt, steps, circles, blocked, dist_lb, tf)
+            free = brake_free(x0, y0, th0, vs[i], ws[i], dv, dw, dt, steps, circles, blocked, dist_lb, tf)
         if free:
             if chosen < 0:
                 chosen = i
