@@ -277,20 +277,24 @@ def test_in_a_dead_end_a_ramp_that_brakes_to_a_stop_is_a_valid_trajectory():
     assert _rollout_clear(blocked, pose, res.v, res.w, DWA) < 0
 
 
-@pytest.mark.parametrize("v0, x_line, y0", [(0.9, 3.2, 11.5), (0.6, 2.9, 11.0), (1.2, 3.2, 11.0)])
-def test_evading_an_obstacle_that_cannot_be_avoided_brakes_and_does_not_close_in(v0, x_line, y0):
+@pytest.mark.parametrize("v0, x_line, y0, speed", [(0.9, 3.2, 11.5, 1.2), (0.6, 2.9, 11.0, 1.2), (1.2, 3.2, 11.0, 1.2),
+                                                    (0.9, 2.9, 11.0, 0.8), (1.2, 2.9, 11.0, 0.8),
+                                                    (1.5, 3.2, 11.0, 1.2)])
+def test_evading_an_obstacle_that_cannot_be_avoided_brakes_and_does_not_close_in(v0, x_line, y0, speed):
     # an obstacle coming down from the robot's left across its way, too close to stop short of or cross
     # ahead of (its predicted radius grows): every trajectory meets it, and the robot must not drive towards
     # it -- braking, and turning away from it, not towards it (measured before the closing-in term: it
-    # accelerated in the first case and turned left in the second)
+    # accelerated in the first case and turned left in the second; before the term for the speed towards
+    # it at the meeting, it accelerated in the fourth, kept its speed in the fifth and turned left in the
+    # last)
     lm = LocalMap(ibjps.GridMap(np.zeros((20, 20), bool)))
     path = np.array([[2.0, 10.0], [18.0, 10.0]])
     t = DWA.times()
     cap = np.zeros((1, len(t), 6))
     cap[0, :, 0] = cap[0, :, 2] = x_line
-    cap[0, :, 1] = cap[0, :, 3] = y0 - 1.2 * t
+    cap[0, :, 1] = cap[0, :, 3] = y0 - speed * t
     cap[0, :, 4] = 0.5 + 0.2 * t
-    cap[0, :, 5] = 1.2
+    cap[0, :, 5] = speed
     res = DWA.compute(lm, (2.0, 10.0, 0.0), (v0, 0.0), (18.0, 10.0), path, moving=cap)
     assert res.status == "evade"
     assert res.v < v0 and res.w <= 0.0

@@ -150,6 +150,9 @@ def brake_free(x0, y0, th0, v, w, dv, dw, dt, steps, circles, blocked, dist_lb, 
 
 #: the step whose predicted gap, against the first step's, says how fast an evading trajectory closes in
 EVADE_EARLY = 5
+#: an evading trajectory's speed towards the obstacle where it first meets its prediction, m/s, costs this
+#: many metres of predicted gap: if the meeting happens, the robot should be stopped or leaving
+EVADE_TOWARDS = 1.0
 
 
 @njit(cache=True)
@@ -173,7 +176,9 @@ def evaluate(x0, y0, th0, vs, ws, vts, wts, dv, dw, dt, steps, circles, blocked,
     k the obstacle is within ``radius`` of the segment a-b, and none of its points is faster than ``speed``
     (see :func:`~ibjps.local.tracker.predict`). A trajectory that meets one at the same time is ruled out --
     unless ``evade``: then all of them meet one (the obstacle is coming at the robot) and the trajectory
-    that keeps the largest predicted gap wins (slower preferred), Eq. (8) breaking ties. Allocation-free
+    that keeps the largest predicted gap wins (slower preferred, and above all slow towards the obstacle
+    where it first meets its prediction: if they meet, the robot is stopped or leaving), Eq. (8) breaking
+    ties. Allocation-free
     apart from the sort order."""
     res = tf[4]
     n = vs.shape[0]
@@ -188,6 +193,7 @@ def evaluate(x0, y0, th0, vs, ws, vts, wts, dv, dw, dt, steps, circles, blocked,
         dyn_gap = 1e9  # smallest predicted gap to a moving obstacle (for evading)
         gap_first = 1e9  # ... at the first step, and at step EVADE_EARLY (how fast it closes in, for evading)
         gap_early = 1e9
+        meet_towards = 0.0  # speed towards the obstacle at the first predicted meeting (for evading)
         for step_k in range(steps):
             v = _toward(vs[i], vts[i], dv * step_k)
             w = _toward(ws[i], wts[i], dw * step_k)
@@ -220,6 +226,9 @@ def evaluate(x0, y0, th0, vs, ws, vts, wts, dv, dw, dt, steps, circles, blocked,
                             gap_early = gap_q
                         if gap_q < 0.0 and dyn_hit > tk:
                             dyn_hit = tk
+                            dx, dy = ax + u * ex - px, ay + u * ey - py
+                            dn = math.hypot(dx, dy)
+                            meet_towards = abs(v) if dn < 1e-9 else max(0.0, v * (c * dx + s * dy) / dn)
                             if not evade:
                                 ok = False
                                 break
@@ -275,7 +284,7 @@ def evaluate(x0, y0, th0, vs, ws, vts, wts, dv, dw, dt, steps, circles, blocked,
             # and do not close in on one over the next steps (the prediction is surest there): a metre of
             # gap lost by then costs a metre of the smallest gap
             closing = max(0.0, gap_first - gap_early) if steps > EVADE_EARLY else 0.0
-            cost[i] -= 1e3 * (dyn_gap - 0.3 * max(vs[i], 0.0) - closing)
+            cost[i] -= 1e3 * (dyn_gap - 0.3 * max(vs[i], 0.0) - closing - EVADE_TOWARDS * meet_towards)
     order = np.argsort(cost)
     chosen = -1
     for r in range(n):
