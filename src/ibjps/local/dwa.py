@@ -178,8 +178,7 @@ def evaluate(x0, y0, th0, vs, ws, vts, wts, dv, dw, dt, steps, circles, blocked,
     unless ``evade``: then all of them meet one (the obstacle is coming at the robot) and the trajectory
     that keeps the largest predicted gap wins (slower preferred, and above all slow towards the obstacle
     where it first meets its prediction: if they meet, the robot is stopped or leaving), Eq. (8) breaking
-    ties. Allocation-free
-    apart from the sort order."""
+    ties. Allocation-free apart from the sort order."""
     res = tf[4]
     n = vs.shape[0]
     nm = moving.shape[0]
