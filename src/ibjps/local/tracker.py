@@ -203,10 +203,11 @@ class ObstacleTracker:
                 # one end is known: where the lost obstacle could have got to along its line since it was
                 # lost, not beyond that end (seed 15006: a shuttle behind an unknown obstacle was lost and
                 # seen again 1.2 m farther on, every time as a new track, and its lane was never learnt)
-                o = (old.x - tr.x) * ax + (old.y - tr.y) * ay
-                if abs(o) > max(old.typical_speed, self.min_speed) * (tr.t - old.t) + 1.0:
+                moved = (tr.x - old.x) * ax + (tr.y - old.y) * ay  # from where it was lost, along its line
+                if abs(moved) > max(old.typical_speed, self.min_speed) * (tr.t - old.t) + 1.0:
                     continue
-                if (along[0] - o) * -o > 0 and abs(o) > abs(along[0] - o) + 1.0:
+                turn = (old.turns[0][0] - old.x) * ax + (old.turns[0][1] - old.y) * ay
+                if turn * moved > 0 and abs(moved) > abs(turn) + 1.0:
                     continue  # it would have gone past the end it turns at
             tr.axis, tr.line_known, tr.turns = old.axis, True, list(old.turns)
             tr.direction, tr.extreme = 0, (tr.x, tr.y)
