@@ -147,9 +147,12 @@ def test_after_waiting_for_a_shuttling_obstacle_the_robot_plans_around_its_line(
 def test_the_robot_gets_across_a_lane_an_obstacle_shuttles_along_wall_to_wall():
     # a 12 x 5 m room; a square shuttles across it at 1 m/s, from wall to wall, so there is no way round:
     # the robot must wait and then cross while the obstacle is at the far end. The classic DWA (constant
-    # twists only) cannot plan "accelerate through the gap" from a standstill and waits for ever; with
-    # ramp samples the robot gets across once it has seen the obstacle turn at both ends twice (two phases
-    # of the obstacle, measured: reached in 28 and 25 s)
+    # twists only) cannot plan "accelerate through the gap" from a standstill; with ramp samples the robot
+    # gets across once it has seen the obstacle turn at both ends twice (two phases of the obstacle,
+    # measured: reached in 28.4 and 25.0 s). Since a shuttle between settled turning points is no longer
+    # predicted to turn aside (2026-12-18), the classic DWA sometimes finds a constant twist through the
+    # gap that is left, late: it timed out at the first phase and arrived at 39.8 s at the second (before,
+    # it timed out at both)
     from ibjps.local import DWAParams
     from ibjps.sim.world import MovingObstacle
 
@@ -159,12 +162,12 @@ def test_the_robot_gets_across_a_lane_an_obstacle_shuttles_along_wall_to_wall():
     for phase in (0.0, 3.5):
         ob = MovingObstacle((6.0, 0.625), (6.0, 4.375), 1.0, 0.25, phase)
         world = World(grid, np.empty((0, 2), np.int64), (ob,))
-        outcomes = []
+        arrival = []
         for ramps in (6, 0):
             r = simulate(world, (1.0, 2.5, 0.0), (11.0, 2.5), params=DWAParams(ramp_vx_samples=ramps),
                          max_time_s=40.0)
-            outcomes.append(r.outcome)
-        assert outcomes == ["reached", "timeout"], (phase, outcomes)
+            arrival.append(r.time_to_goal_s if r.outcome == "reached" else math.inf)
+        assert arrival[0] < 35.0 and arrival[1] > arrival[0] + 10.0, (phase, arrival)
 
 
 def test_stopped_at_a_corner_beside_a_moving_obstacle_the_watchdog_still_runs():

@@ -181,6 +181,22 @@ def test_a_turning_point_bounds_the_prediction_once_seen_twice_and_tighter_once_
             assert far.max() <= b[0][0] + 0.1 + 1e-9
 
 
+def test_between_two_settled_turning_points_the_capsule_does_not_grow_aside():
+    # shuttling -2 <-> 2 m at 1 m/s (8 s a cycle): at 19 s each end has been seen twice, at 35 s four times
+    # (settled). Only before that may it turn aside: the radius grows with the time ahead (moving_uncertainty)
+    ob = MovingObstacle((-2.0, 0.0), (2.0, 0.0), 1.0, 0.3)
+    times = np.arange(1, 41) * DT
+    for t0, settled in ((19.0, False), (35.0, True)):
+        tr = watch(ob, t0).tracks[0]
+        assert sorted(q[2] for q in tr.turns) == ([4, 4] if settled else [2, 2])
+        cap = predict([tr], times, 0.15)[0]
+        grown = cap[:, 4] - tr.radius
+        if settled:
+            assert np.allclose(grown, 0.0)
+        else:
+            assert np.allclose(grown, 0.15 * cap[:, 5] * times) and grown[-1] > 0.25
+
+
 def test_a_turning_point_the_obstacle_runs_past_is_forgotten():
     # the centroid jumps back 0.6 m for a few scans (a partial view), which looks like a turn; the obstacle
     # then runs on past that point, so it was no turning point

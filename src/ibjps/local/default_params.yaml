@@ -63,7 +63,8 @@ tau: 1.0
 occ_range: 0.5
 # how far a tracked moving obstacle may stray sideways from its line of motion, as a fraction of its speed per
 # second of prediction (it may turn aside); its predicted radius grows by that much. Turning back along the line
-# is predicted separately (see ``ibjps.local.tracker.predict``).
+# is predicted separately (see ``ibjps.local.tracker.predict``). Not applied to a shuttle running between two
+# settled turning points (``ibjps.local.tracker.SETTLED_GROWTH``).
 moving_uncertainty: 0.15
 # gap the robot keeps from every obstacle on top of its radius, metres: a trajectory coming closer is discarded
 # (and the global path is pruned with radius + margin, up to half a cell).

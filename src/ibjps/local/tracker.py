@@ -355,6 +355,13 @@ TURN_CONFIRM = 2
 #: speed while it runs between two settled points (a robot waiting at a lane sees the gap it can cross)
 TURN_SETTLED, TURN_SETTLED_MARGIN_M, SETTLED_SPEED_TOLERANCE = 4, 0.1, 0.9
 
+#: the share of the ``growth`` (turning aside) a track gets between two settled turning points. It has run
+#: along its line to the same two points four times each, so it is not expected to leave it; its radius
+#: (lit faces plus ``margin_m``) still covers the jitter of its centroid. With the full growth the capsule
+#: of a fast shuttle on a short lane grew by about 0.3 m over the horizon, which closed every gap a robot
+#: waiting beside the lane could cross (seed 5045 of the suite: 70 s of circling at a 1.8 m lane).
+SETTLED_GROWTH = 0.0
+
 
 def _interval(L: float, ahead: float, behind: float) -> tuple[float, float]:
     """Where along its line (0 = now, + = its direction) an obstacle that has covered the distance ``L`` may
@@ -413,7 +420,8 @@ def predict_on_lanes(lanes, times, growth: float) -> np.ndarray:
 def predict(tracks, times, growth: float) -> np.ndarray:
     """(K, len(times), 6) capsules ``[ax, ay, bx, by, radius, speed]``: where each track may be at each of
     ``times`` (s from now) -- within ``radius`` of the segment a-b -- and the speed bound of its points
-    (see the module doc). ``growth`` x speed per second is added to the radius (it may also turn aside)."""
+    (see the module doc). ``growth`` x speed per second is added to the radius (it may also turn aside),
+    except between two settled turning points (SETTLED_GROWTH)."""
     times = np.asarray(times, dtype=float).reshape(-1)
     out = np.zeros((len(tracks), len(times), 6))
     for k, tr in enumerate(tracks):
@@ -456,7 +464,9 @@ def predict(tracks, times, growth: float) -> np.ndarray:
             elif max(0.0, m - along) < behind:
                 behind, m_behind = max(0.0, m - along), m
         # a margin is the settled one only where a settled point was found, so this is "both ends settled"
-        tolerance = SETTLED_SPEED_TOLERANCE if m_ahead == m_behind == TURN_SETTLED_MARGIN_M else SPEED_TOLERANCE
+        settled = m_ahead == m_behind == TURN_SETTLED_MARGIN_M
+        tolerance = SETTLED_SPEED_TOLERANCE if settled else SPEED_TOLERANCE
+        aside = SETTLED_GROWTH * growth if settled else growth
         for i, t in enumerate(times):
             L = s * t
             if either_way:
@@ -464,5 +474,5 @@ def predict(tracks, times, growth: float) -> np.ndarray:
             else:
                 lo, hi = _turn_range(tolerance * L, L, ahead, behind, m_ahead, m_behind)
             out[k, i] = (tr.x + lo * ux, tr.y + lo * uy, tr.x + hi * ux, tr.y + hi * uy,
-                         tr.radius + growth * s * t, s)
+                         tr.radius + aside * s * t, s)
     return out
