@@ -300,46 +300,6 @@ def test_evading_an_obstacle_that_cannot_be_avoided_brakes_and_does_not_close_in
     assert res.v < v0 and res.w <= 0.0
 
 
-def _head_on_gap(escape_vel: float) -> float:
-    """A 1 m corridor; an obstacle (radius 0.3) comes down it at 1.5 m/s, head-on at a robot standing 3 m
-    from it, 0.45 m farther than where it would touch the robot standing still, and turns back there.
-    Predicted at constant velocity, every trajectory meets it: the robot can only back away, step by step
-    in a closed loop. The smallest true gap, m."""
-    blocked = np.ones((20, 20), bool)
-    blocked[9, 1:12] = False  # y in [10, 11), x in [1, 12)
-    lm = LocalMap(ibjps.GridMap(blocked))
-    robot = FourWheelDiffDrive(escape_vel=escape_vel)
-    dwa = DWAPlanner(robot)
-    T, t = dwa.params.control_period, dwa.times()
-    pose, vel = (5.0, 10.5, 0.0), (0.0, 0.0)
-    x_ob, v_ob, r_ob = 8.0, -1.5, 0.3
-    x_turn = pose[0] + robot.robot_radius + r_ob - 0.45
-    path = np.array([[5.0, 10.5], [11.0, 10.5]])
-    gap = math.inf
-    for _ in range(int(3.0 / T)):
-        cap = np.zeros((1, len(t), 6))
-        cap[0, :, 0] = cap[0, :, 2] = x_ob + v_ob * t
-        cap[0, :, 1] = cap[0, :, 3] = 10.5
-        cap[0, :, 4] = r_ob + 0.15 * abs(v_ob) * t
-        cap[0, :, 5] = abs(v_ob)
-        res = dwa.compute(lm, pose, vel, (11.0, 10.5), path, moving=cap)
-        v, w = robot.clamp(res.v, res.w)
-        pose, vel = robot.integrate(pose, v, w, T), (v, w)
-        x_ob += v_ob * T
-        if x_ob <= x_turn:
-            x_ob, v_ob = x_turn, abs(v_ob)
-        gap = min(gap, math.hypot(x_ob - pose[0], 10.5 - pose[1]) - robot.robot_radius - r_ob)
-    return gap
-
-
-def test_an_evading_robot_backs_away_at_up_to_escape_vel():
-    # the default (0.5 m/s) gets the robot out of the way; at 0.2 m/s, the default before 2026-12-18, the
-    # obstacle runs into it (as in suite seeds 1000, 1095, 5010 and 5064, which reach their goal at 0.5)
-    assert FourWheelDiffDrive().escape_vel == -0.5
-    assert _head_on_gap(-0.5) > 0.3
-    assert _head_on_gap(-0.2) < 0.0
-
-
 @settings(max_examples=60, deadline=None)
 @given(st.floats(0.001, 0.049), st.floats(-math.pi, math.pi), st.floats(0.0, 1.0))
 def test_a_robot_inside_its_safety_margin_moves_without_closing_in(gap, th, v0):

@@ -24,9 +24,8 @@ robot_radius: 0.25
 # optional rectangular footprint ``(length, width)`` in metres, centred on the robot's origin; collision checks
 # then cover the rectangle with circles (see :meth:`collision_circles`).
 footprint_m: null
-# speed of the back-off recovery, and the fastest the robot reverses when evading a moving obstacle, m/s
-# (negative = backwards).
-escape_vel: -0.5
+# speed of the back-off recovery, m/s (negative = backwards).
+escape_vel: -0.2
 
 # --- DWA and navigation (DWAParams)
 # how often a velocity command is computed, Hz (move_base ``controller_frequency``); the dynamic window is what

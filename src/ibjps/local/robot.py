@@ -47,9 +47,8 @@ class FourWheelDiffDrive:
     #: optional rectangular footprint ``(length, width)`` in metres, centred on the robot's origin;
     #: collision checks then cover the rectangle with circles (see :meth:`collision_circles`).
     footprint_m: tuple[float, float] | None = None
-    #: speed of the back-off recovery, and the fastest the robot reverses when evading a moving obstacle,
-    #: m/s (negative = backwards).
-    escape_vel: float = -0.5
+    #: speed of the back-off recovery, m/s (negative = backwards).
+    escape_vel: float = -0.2
 
     def __post_init__(self):
         positive = ("half_wheelbase_m", "half_track_m", "max_vel_x", "max_vel_theta", "acc_lim_x", "acc_lim_theta",
