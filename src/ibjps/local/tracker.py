@@ -17,8 +17,9 @@ an interval of its line (a capsule): at constant speed to a known turning point,
 turning point is known ahead, the obstacle may turn back at any moment, so the interval reaches back as far
 as it reaches forward (bounded by a known turning point behind). The radius grows with the time ahead
 (not between two settled turning points: SETTLED_GROWTH). The more often an obstacle has been seen turning
-at a point, the less slack the prediction leaves there (see TURN_SETTLED). A shuttle that goes out of sight may be anywhere on its lane for a while
-(:meth:`ObstacleTracker.lost_lanes`), and a new track on its line is the same obstacle, moving.
+at a point, the less slack the prediction leaves there (see TURN_SETTLED). A shuttle that goes out of sight
+may be anywhere on its lane for a while (:meth:`ObstacleTracker.lost_lanes`), and a new track on its line is
+the same obstacle, moving.
 """
 
 from __future__ import annotations
