@@ -121,8 +121,11 @@ def test_after_waiting_for_a_shuttling_obstacle_the_robot_plans_around_its_line(
         nav.t = 20.0 + timeout + 0.1
         assert nav._wait_for_moving(pose, True, remaining) == plans_round
         assert _in_corridor(nav.global_path_xy).any() != plans_round
-    # waiting right at the lane's end, inside the cells it covers: the way round starts by backing away
+    # waiting right at the lane's end, inside the cells it covers: the way round starts by backing away. The
+    # obstacle turns 0.2 m nearer the corridor's mouth here, so that its lane (0.62 m about its centre's
+    # line) covers the cell behind the robot too
     near = (7.7, 8.5)
+    ob = MovingObstacle((8.4, 8.5), (17.4, 8.5), 1.0, 0.3)
     nav = Navigator(grid, params=DWAParams(moving_wait_timeout=8.0))
     assert nav.set_goal((27.0, 8.5), near)
     for k in range(int(20.0 / DT)):

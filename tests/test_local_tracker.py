@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ibjps.local.tracker import ObstacleTracker, _interval, _turn_range, predict
+from ibjps.local.tracker import ObstacleTracker, _interval, _turn_range, enclosing_circle, predict
 from ibjps.sim.world import MovingObstacle
 
 SENSOR = (0.0, -6.0)  # where the faces are seen from
@@ -35,7 +35,7 @@ def faces(ob: MovingObstacle, t: float, step: float = 0.05) -> np.ndarray:
 def watch(ob: MovingObstacle, until: float) -> ObstacleTracker:
     tracker = ObstacleTracker()
     for k in range(int(round(until / DT)) + 1):
-        tracker.update(faces(ob, k * DT), k * DT)
+        tracker.update(faces(ob, k * DT), k * DT, origin=SENSOR)
     return tracker
 
 
@@ -92,11 +92,61 @@ def test_the_prediction_covers_a_shuttling_obstacle(length, speed, half, when, a
     times = np.arange(1, 41) * DT  # the DWA's 2 s horizon
     cap = predict([tr], times, 0.15)[0]
     for k, t in enumerate(times):
-        # the tracker sees the lit faces only: what it predicts is where it will see them, the centroid of
-        # the visible faces then (the radius stands for the body around it)
-        seen = faces(ob, t0 + t).mean(axis=0)
-        d = segment_distance(seen, cap[k, :2], cap[k, 2:4])
+        # the tracker sees the lit faces only: every point it will see of them then lies in the capsule (a
+        # prediction from the centroids of the faces missed points by up to 0.2 m in a quarter of such cases)
+        d = max(segment_distance(p, cap[k, :2], cap[k, 2:4]) for p in faces(ob, t0 + t))
         assert d <= cap[k, 4], (t, d, cap[k])
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.tuples(st.floats(-5, 5), st.floats(-5, 5)), min_size=1, max_size=40),
+       st.floats(0.0, 1.0))
+def test_the_enclosing_circle_holds_every_point_and_is_the_smallest(points, collinear):
+    from scipy.optimize import minimize
+
+    xy = np.array(points, dtype=float)
+    if collinear > 0.5:  # the faces of one side of a square lie on a line: the degenerate case
+        xy[:, 1] = 0.3 * xy[:, 0] + 1.0
+    x, y, r = enclosing_circle(xy)
+    assert np.hypot(xy[:, 0] - x, xy[:, 1] - y).max() <= r + 1e-9
+    # an independent check of smallness: the farthest point from any centre is at least r away, searched by
+    # a general minimiser from the centroid and from the circle's own centre nudged aside
+    def reach(c):
+        return float(np.hypot(xy[:, 0] - c[0], xy[:, 1] - c[1]).max())
+
+    for start in (xy.mean(axis=0), np.array([x + 0.1, y - 0.1])):
+        best = minimize(reach, start, method="Nelder-Mead", options={"xatol": 1e-10, "fatol": 1e-10}).fun
+        assert best >= r - 1e-6
+
+
+def test_a_square_is_tracked_at_its_centre_on_two_faces_and_then_on_one():
+    # seen from below and to the left, the lit faces form an L; their centroid lies 0.21 m from the square's
+    # centre towards the sensor, and a circle round the centroid that holds the faces would have a radius of
+    # 0.47 m, against 0.42 m round the square's centre
+    h = 0.3
+    ob = MovingObstacle((2.0, 0.0), (0.0, 0.0), 1.0, h)  # from x = 2 to straight ahead of the sensor
+    lit = faces(ob, 0.0)
+    assert len(np.unique(lit[:, 0])) > 2 and len(np.unique(lit[:, 1])) > 2  # both faces lit
+    tracker = ObstacleTracker(margin_m=0.2)
+    (tr,) = tracker.update(lit, 0.0, origin=SENSOR)
+    assert (tr.x, tr.y) == pytest.approx((2.0, 0.0), abs=1e-9)
+    assert tr.radius == pytest.approx(h * math.sqrt(2) + 0.2, abs=1e-9)
+    cx, cy = lit.mean(axis=0)
+    assert np.hypot(lit[:, 0] - cx, lit[:, 1] - cy).max() > 0.47
+    # at x = 0 only the bottom face is lit: the smallest circle round it sits on the face, h nearer the sensor,
+    # but the track knows the body's size and puts it behind the face, at its centre
+    for k in range(1, 41):
+        tracker.update(faces(ob, k * DT), k * DT, origin=SENSOR)
+    lit = faces(ob, 2.0)
+    assert np.allclose(lit[:, 1], -h) and enclosing_circle(lit)[1] == pytest.approx(-h)
+    (tr,) = tracker.tracks
+    assert (tr.x, tr.y) == pytest.approx((0.0, 0.0), abs=1e-6)
+    assert tr.radius == pytest.approx(h * math.sqrt(2) + 0.2, abs=1e-9)
+    # without the sensor's position it stays on the face
+    blind = ObstacleTracker(margin_m=0.2)
+    for k in range(41):
+        blind.update(faces(ob, k * DT), k * DT)
+    assert blind.tracks[0].y == pytest.approx(-h, abs=1e-6)
 
 
 def test_constant_velocity_misses_the_turn_that_the_prediction_covers():

@@ -540,7 +540,8 @@ class Navigator:
             # static obstacle's cells are never crossed, so however its centroid jitters as the robot's view
             # of it changes, it never becomes a moving track
             seen_free = self.local_map.free_t[g[keep, 1], g[keep, 0]] >= self.t - self.DYNAMIC_MEMORY_S
-            self.tracker.update(pts[keep], self.t, dynamic=seen_free)
+            origin = np.asarray(scan[0], dtype=float).reshape(-1)[:2] if scan is not None else pose[:2]
+            self.tracker.update(pts[keep], self.t, dynamic=seen_free, origin=origin)
         if self.state in (IDLE, FAILED, GOAL_REACHED) or self.goal is None or self.path is None:
             v, w = self.dwa.brake(*velocity)
             return NavCommand(v, w, self.state if self.goal is not None else IDLE, reason=self.reason)

@@ -3,10 +3,14 @@
 Each scan: the hits that are not on the known map are clustered (single linkage within ``link_m``; a hit
 where free space was seen shortly before and one where it was not only within CROSS_LINK_M, so a moving
 obstacle passing a static one is not merged with it); each cluster is matched to the nearest track from
-the previous scan within a gate; a track's velocity is the
-smoothed displacement of its centroid. A track counts as moving once its speed has stayed above
-``min_speed`` for ``confirm`` scans. Centroids of partly seen obstacles jitter, so the speed threshold and
-the smoothing keep parked obstacles from being predicted to drive off; a false "moving" only makes the
+the previous scan within a gate. A track is where the body's centre is estimated to be (:func:`body_centre`):
+the centre of the smallest circle round the lit faces, moved away from the sensor behind them as far as the
+body's size allows (the largest such circle of the last few seconds; its radius plus ``margin_m`` is the
+track's radius). Not their centroid, which lies on the sensor's side of the body: a circle round it that
+holds the faces reaches out far towards the robot. (Below, "centroid" means this centre.) A track's
+velocity is the smoothed displacement of its centroid. A track counts as moving once its speed has stayed
+above ``min_speed`` for ``confirm`` scans. Centroids of partly seen obstacles jitter, so the speed threshold
+and the smoothing keep parked obstacles from being predicted to drive off; a false "moving" only makes the
 robot more careful, since the obstacle's cells stay blocked in the local map as well.
 
 Prediction (:func:`predict`). Obstacles that cross a robot's path often shuttle along a line and turn back
@@ -41,7 +45,8 @@ class Track:
     moving_count: int = 0
     #: last time the track was confirmed moving (a reversing obstacle slows through zero: keep it moving)
     moving_t: float = -1e9
-    #: recent centroids and speeds (t, x, y, speed), oldest first
+    #: recent centres, speeds and sizes (t, x, y, speed, size: the radius of the smallest circle round the
+    #: lit faces), oldest first
     history: list = field(default_factory=list, repr=False)
     #: unit vector of the line it moves along (sign kept from the first motion), or None before any motion
     axis: tuple | None = None
@@ -85,6 +90,76 @@ def cluster_labels(xy: np.ndarray, link_m: float, dynamic=None, cross_link_m: fl
     return connected_components(csr_matrix(linked), directed=False)[1]
 
 
+def enclosing_circle(xy) -> tuple[float, float, float]:
+    """``(x, y, r)``: the smallest circle holding every point of ``xy`` (N >= 1, 2). Incremental, on the
+    convex hull's corners (a cluster's hull has a handful, so the cubic worst case is cheap)."""
+    pts = np.unique(np.asarray(xy, dtype=float).reshape(-1, 2), axis=0)  # sorted by x, then y
+    if len(pts) <= 2:
+        (x0, y0), (x1, y1) = pts[0].tolist(), pts[-1].tolist()
+        return (x0 + x1) / 2, (y0 + y1) / 2, math.hypot(x1 - x0, y1 - y0) / 2
+
+    def half_hull(rows):  # Andrew's monotone chain: one side, collinear points dropped
+        out = []
+        for q in rows:
+            while len(out) >= 2 and ((out[-1][0] - out[-2][0]) * (q[1] - out[-2][1])
+                                     - (out[-1][1] - out[-2][1]) * (q[0] - out[-2][0])) <= 0:
+                out.pop()
+            out.append((float(q[0]), float(q[1])))
+        return out
+
+    hull = half_hull(pts)[:-1] + half_hull(pts[::-1])[:-1]
+    eps = 1e-9
+
+    def inside(c, q):
+        return math.hypot(q[0] - c[0], q[1] - c[1]) <= c[2] + eps
+
+    def diameter(a, b):
+        return (a[0] + b[0]) / 2, (a[1] + b[1]) / 2, math.hypot(b[0] - a[0], b[1] - a[1]) / 2
+
+    def through(a, b, q):  # the circle through three points; collinear ones: the widest pair's diameter
+        bx, by, cx, cy = b[0] - a[0], b[1] - a[1], q[0] - a[0], q[1] - a[1]
+        d = 2 * (bx * cy - by * cx)
+        if abs(d) < 1e-12:
+            return max((diameter(a, b), diameter(a, q), diameter(b, q)), key=lambda c: c[2])
+        ux = (cy * (bx * bx + by * by) - by * (cx * cx + cy * cy)) / d
+        uy = (bx * (cx * cx + cy * cy) - cx * (bx * bx + by * by)) / d
+        return a[0] + ux, a[1] + uy, math.hypot(ux, uy)
+
+    c = (*hull[0], 0.0)
+    for i, p in enumerate(hull):
+        if inside(c, p):
+            continue
+        c = (*p, 0.0)
+        for j in range(i):
+            if inside(c, hull[j]):
+                continue
+            c = diameter(p, hull[j])
+            for k in range(j):
+                if not inside(c, hull[k]):
+                    c = through(p, hull[j], hull[k])
+    return c
+
+
+def body_centre(xy, centre, size: float, origin) -> tuple[float, float]:
+    """Where the centre of a body of radius ``size`` whose lit faces are the points ``xy`` lies: the point
+    farthest from ``origin`` (the sensor), on its line through ``centre`` (of the smallest circle round the
+    points, which ``size`` is at least), that is within ``size`` of every point. A square seen on one face
+    only has its smallest circle on that face, half a side nearer the sensor than its centre; once the
+    track knows its size from a view of two faces, this puts it back where it is."""
+    ox, oy = centre
+    ux, uy = ox - origin[0], oy - origin[1]
+    n = math.hypot(ux, uy)
+    if n < 1e-9:
+        return ox, oy
+    ux, uy = ux / n, uy / n
+    d = np.asarray(xy, dtype=float).reshape(-1, 2) - (ox, oy)
+    # |centre + s u - p| <= size for every point p: s at most -b + sqrt(b^2 - c), b = u.(centre - p)
+    b = -(d[:, 0] * ux + d[:, 1] * uy)
+    c = d[:, 0] ** 2 + d[:, 1] ** 2 - size * size
+    s = max(0.0, float(np.min(-b + np.sqrt(np.maximum(b * b - c, 0.0)))))
+    return ox + s * ux, oy + s * uy
+
+
 #: hits where free space was seen shortly before (an obstacle moved there) and hits where it was not link into one
 #: cluster only within this distance, metres (within ``link_m`` otherwise)
 CROSS_LINK_M = 0.25
@@ -116,12 +191,14 @@ class ObstacleTracker:
         #: on their line takes over what they learnt
         self.lost: list[Track] = []
 
-    def update(self, points_xy, t: float, dynamic=None) -> list[Track]:
+    def update(self, points_xy, t: float, dynamic=None, origin=None) -> list[Track]:
         """Feed the obstacle points of one scan taken at time ``t``; returns the current tracks.
 
         ``dynamic`` (N,) bool: whether each point lies where the robot saw free space shortly before (the
         evidence that the obstacle moved there); a cluster with such a point sets its track's ``dynamic_t``.
-        None: no such evidence is kept, and every point counts as dynamic."""
+        None: no such evidence is kept, and every point counts as dynamic. ``origin`` (x, y): where the scan
+        was taken from; the body of a track lies behind its lit faces, away from it (see :func:`body_centre`).
+        None: a track is at the centre of the smallest circle round its points."""
         pts = np.asarray(points_xy, dtype=float).reshape(-1, 2)
         dyn = (np.ones(len(pts), dtype=bool) if dynamic is None
                else np.asarray(dynamic, dtype=bool).reshape(-1))
@@ -136,7 +213,8 @@ class ObstacleTracker:
         groups = range(labels.max() + 1) if len(labels) else range(0)
         clusters = [(pts[labels == k], bool(dyn[labels == k].any())) for k in groups]
         old = [tr for tr in self.tracks if t - tr.t <= self.max_age_s]
-        centroids = [c.mean(axis=0) for c, _ in clusters]
+        # where each cluster is and how far it reaches (see below)
+        circles = [enclosing_circle(c) for c, _ in clusters]
         # established tracks choose first (confirmed moving ones, then the longest watched), each the nearest
         # cluster within its gate: when the hits on one obstacle split for a scan (a corner hides its middle),
         # the fragment starts a young track, and the next scan must not hand the whole obstacle to that
@@ -146,7 +224,7 @@ class ObstacleTracker:
             tr = old[k]
             gate = self.max_speed * max(t - tr.t, 1e-3) + self.link_m
             best, best_d = None, math.inf
-            for j, (cx, cy) in enumerate(centroids):
+            for j, (cx, cy, _) in enumerate(circles):
                 d = math.hypot(cx - tr.x, cy - tr.y)
                 if j not in match and d <= gate and d < best_d:
                     best, best_d = j, d
@@ -156,15 +234,25 @@ class ObstacleTracker:
         new = []
         for j, (c, seen_free) in enumerate(clusters):
             dynamic_t = t if seen_free else -math.inf
-            cx, cy = (float(v) for v in centroids[j])
-            # the points lie on the visible faces: the obstacle reaches a little behind them
-            radius = float(np.max(np.hypot(c[:, 0] - cx, c[:, 1] - cy))) + self.margin_m
+            # the points lie on the visible faces: the obstacle reaches a little behind them. The smallest
+            # circle round them, not a circle round their centroid: the centroid lies on the robot's side of
+            # the body, and a circle round it big enough to hold the far ends of the faces reaches far out
+            # towards the robot (a square of half side 0.32 m seen on two faces: 0.51 m, against 0.45 m from
+            # the circle's centre -- which is the square's; seed 5028 waited 210 s beside a 2 m lane)
+            cx, cy, r = circles[j]
             best = match.get(j)
             if best is None:
-                new.append(self._revive(Track(cx, cy, 0.0, 0.0, radius, t, history=[(t, cx, cy, 0.0)],
-                                              dynamic_t=dynamic_t)))
+                new.append(self._revive(Track(cx, cy, 0.0, 0.0, r + self.margin_m, t,
+                                              history=[(t, cx, cy, 0.0, r)], dynamic_t=dynamic_t)))
                 continue
             tr = old[best]
+            # a body keeps its size while the faces seen of it change: the largest circle of the last
+            # ``history_s``, its centre behind the faces seen now
+            recent = [h for h in tr.history if t - h[0] <= self.history_s]
+            size = max([r] + [h[4] for h in recent])
+            if origin is not None:
+                cx, cy = body_centre(c, (cx, cy), size, origin)
+            radius = size + self.margin_m
             dynamic_t = max(dynamic_t, tr.dynamic_t)
             dt = t - tr.t
             if dt <= 0:
@@ -175,10 +263,10 @@ class ObstacleTracker:
             vy = a * (cy - tr.y) / dt + (1 - a) * tr.vy
             count = tr.moving_count + 1 if math.hypot(vx, vy) > self.min_speed else 0
             moving_t = t if count >= self.confirm else tr.moving_t
-            history = [h for h in tr.history if t - h[0] <= self.history_s] + [(t, cx, cy, 0.0)]
+            history = recent + [(t, cx, cy, 0.0, r)]
             fvx, fvy = _fit_velocity(history, t, self.fit_s)
-            history[-1] = (t, cx, cy, math.hypot(fvx, fvy))
-            nt = replace(tr, x=cx, y=cy, vx=vx, vy=vy, radius=max(radius, 0.8 * tr.radius), t=t, moving_count=count,
+            history[-1] = (t, cx, cy, math.hypot(fvx, fvy), r)
+            nt = replace(tr, x=cx, y=cy, vx=vx, vy=vy, radius=radius, t=t, moving_count=count,
                          moving_t=moving_t, history=history, fit_vx=fvx, fit_vy=fvy, dynamic_t=dynamic_t)
             self._learn_line(nt, t)
             new.append(nt)
