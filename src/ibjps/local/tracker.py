@@ -238,7 +238,7 @@ class ObstacleTracker:
             # circle round them, not a circle round their centroid: the centroid lies on the robot's side of
             # the body, and a circle round it big enough to hold the far ends of the faces reaches far out
             # towards the robot (a square of half side 0.32 m seen on two faces: 0.51 m, against 0.45 m from
-            # the circle's centre -- which is the square's; seed 5028 waited 210 s beside a 2 m lane)
+            # the circle's centre, which is the square's). Seen on one face, see body_centre below
             cx, cy, r = circles[j]
             best = match.get(j)
             if best is None:
