@@ -152,10 +152,10 @@ def test_the_robot_gets_across_a_lane_an_obstacle_shuttles_along_wall_to_wall():
     # the robot must wait and then cross while the obstacle is at the far end. The classic DWA (constant
     # twists only) cannot plan "accelerate through the gap" from a standstill; with ramp samples the robot
     # gets across once it has seen the obstacle turn at both ends twice (two phases of the obstacle,
-    # measured: reached in 28.4 and 25.0 s). Since a shuttle between settled turning points is no longer
-    # predicted to turn aside (2026-12-18), the classic DWA sometimes finds a constant twist through the
-    # gap that is left, late: it timed out at the first phase and arrived at 39.8 s at the second (before,
-    # it timed out at both)
+    # measured at 2ca8ff8: reached in 24.75 and 24.5 s). Since a shuttle between settled turning points is no
+    # longer predicted to turn aside (2026-12-18), the classic DWA sometimes finds a constant twist through
+    # the gap that is left, late: it times out at the first phase and arrives at 39.65 s at the second
+    # (before that change, it timed out at both)
     from ibjps.local import DWAParams
     from ibjps.sim.world import MovingObstacle
 
