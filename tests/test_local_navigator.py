@@ -147,6 +147,47 @@ def test_after_waiting_for_a_shuttling_obstacle_the_robot_plans_around_its_line(
         assert not nav._wait_for_moving(pose, True, remaining - k)
 
 
+def _junction_below_a_lane():
+    """1 m cells: a corridor along y = 6-7 m (x 1-9 m), a pocket above its right part (y 7-8 m, x 6-9 m) where
+    an obstacle shuttles, and the only way on, down from x 6-7 m to the goal at (6.5, 1.5)."""
+    b = np.ones((12, 12), bool)
+    for x, y in [(x, 6) for x in range(1, 9)] + [(x, 7) for x in range(6, 9)] + [(6, y) for y in range(1, 6)]:
+        b[11 - y, x] = False
+    return ibjps.GridMap(b, resolution=1.0)
+
+
+def test_a_plan_round_the_lanes_joins_the_robot_to_its_start_without_cutting_a_wall(monkeypatch):
+    # The robot waits at the corridor's corner, in the cells of the lane above it: a plan that keeps off
+    # the lanes starts at the nearest cell outside them, the one at (6.5, 5.5), diagonally across the
+    # corner of the wall at (6, 6). The straight line to it passes 0.1 m from that corner, and a robot told to follow it
+    # stood there until its recoveries ran out (seeds 3067 and 15074 of the suite). The way to the start
+    # must go round the corner, through the junction the lane's edge covers.
+    from ibjps.sim.world import MovingObstacle
+    from test_local_tracker import DT, faces
+
+    grid = _junction_below_a_lane()
+    ob = MovingObstacle((6.4, 7.05), (7.6, 7.05), 0.8, 0.3)
+    pose = (5.88, 6.3, -0.85)
+    gaps = {}
+    for lead_in in (True, False):
+        if not lead_in:
+            monkeypatch.setattr(Navigator, "_lead_in", lambda self, pose, start, base: None)
+        nav = Navigator(grid)
+        assert nav.set_goal((6.5, 1.5), pose)
+        for k in range(int(20.0 / DT)):
+            nav.tracker.update(faces(ob, k * DT), k * DT)
+        nav.t = 20.0
+        lanes = nav._lane_cells()
+        assert lanes[11 - 6, 5] and not lanes[11 - 5, 6]  # the robot's cell is in the lane, the exit is not
+        nav._avoid_lanes = True
+        assert nav._replan(pose, around_lanes_only=True)
+        assert tuple(nav.path.waypoints[0]) == grid.world_to_cell(6.5, 5.5)  # the plan proper starts outside
+        xy = densify(nav.global_path_xy, 0.02)
+        assert np.allclose(xy[0], pose[:2])
+        gaps[lead_in] = float(LocalMap(grid).clearance(xy).min())
+    assert gaps[True] >= nav.robot.outer_radius_m > 0.15 > gaps[False], gaps
+
+
 def test_the_robot_gets_across_a_lane_an_obstacle_shuttles_along_wall_to_wall():
     # a 12 x 5 m room; a square shuttles across it at 1 m/s, from wall to wall, so there is no way round:
     # the robot must wait and then cross while the obstacle is at the far end. The classic DWA (constant
@@ -231,6 +272,28 @@ def test_aiming_past_the_goal_ends_the_approach_sooner_and_stops_inside_the_tole
     v = float(past.v[-1])
     robot = Navigator(w.known).robot
     assert 0.0 < robot.stopping_distance(v) < params.xy_goal_tolerance, v
+
+
+def test_with_a_wall_close_behind_the_goal_the_robot_aims_past_it_as_far_as_it_sees(monkeypatch):
+    # the full 2 x tolerance beyond this goal is 0.2 m from the wall behind it, closer than the robot's
+    # radius: the robot aims at half that distance past the goal instead of at the goal (seed 3067 of the
+    # suite timed out crawling towards a goal half a metre from the map's edge)
+    from ibjps.local.params import DWAParams
+
+    b = np.zeros((20, 20), dtype=bool)
+    b[:, 19] = True  # a wall from x = 19 m
+    w = World(ibjps.GridMap(b, resolution=1.0), np.empty((0, 2), np.int64), ())
+    params, goal = DWAParams(), (18.2, 10.5)
+    nav = Navigator(w.known, params=params)
+    assert nav.set_goal(goal, (10.5, 10.5, 0.0))
+    past = nav._past_goal(16.2, 10.5)
+    assert past is not None and np.allclose(past, (goal[0] + params.xy_goal_tolerance, goal[1])), past
+    aimed = simulate(w, (10.5, 10.5, 0.0), goal, params=params, max_time_s=60)
+    monkeypatch.setattr(Navigator, "_past_goal", lambda self, x, y, margin=0.0: None)
+    at = simulate(w, (10.5, 10.5, 0.0), goal, params=params, max_time_s=60)
+    assert aimed.outcome == at.outcome == "reached"
+    assert aimed.time_to_goal_s < at.time_to_goal_s - 0.5, (aimed.time_to_goal_s, at.time_to_goal_s)
+    assert aimed.min_clearance_m > 0.0
 
 
 def test_an_unknown_static_obstacle_beside_a_moving_one_is_never_taken_for_a_moving_one():

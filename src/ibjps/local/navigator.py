@@ -233,7 +233,7 @@ class Navigator:
         from ibjps.planner import Planner
         from ibjps.search.presets import resolve
 
-        blocked = self.local_map.blocked & ~self._transient()
+        base = blocked = self.local_map.blocked & ~self._transient()
         start_radius = 2
         if self._avoid_lanes:
             lanes = self._lane_cells()
@@ -288,6 +288,14 @@ class Navigator:
                 pts = sp.points
         except ValueError:  # a degenerate path: follow the waypoints themselves
             pass
+        # A plan that keeps off the lanes may start a few cells from a robot waiting in one, and the straight
+        # line to that start can cross a wall (seeds 3067 and 15074 of the suite: the robot stood at a corner
+        # for ever, aiming into the wall). Join the robot to it along the map without the lanes: the robot
+        # must cross the lane's edge there anyway, and the DWA times that against the obstacle.
+        lead = self._lead_in(pose, start, base)
+        if lead is not None:
+            pts = np.concatenate([lead[:-1], pts])
+            blocked = base
         # begin at the robot and end exactly at the goal, so the path covers the whole way. The path starts
         # at the centre of the robot's cell, which may lie behind or beside the robot: join the path at the
         # farthest of its first points (two cells' worth) that the robot reaches in a straight line keeping
@@ -316,6 +324,22 @@ class Navigator:
         self._seen_version = self.local_map.version
         self.reason = ""
         return True
+
+    def _lead_in(self, pose, start, base: np.ndarray) -> np.ndarray | None:
+        """(K, 2) world points from the robot's cell to the plan's ``start`` cell on ``base`` (the map without
+        the lanes), or None when ``start`` is the robot's cell or no way is found. (Even a diagonal neighbour
+        needs it: the move may cut the corner of a wall.)"""
+        from ibjps.path.metrics import dense_cells
+        from ibjps.planner import Planner
+
+        own = self._free_cell_near(pose[0], pose[1], base)
+        if own is None or tuple(own) == tuple(start):
+            return None
+        res = Planner(self.grid.replace(blocked=base)).plan(own, start, "astar", prune=False)
+        if not res.found:
+            return None
+        cells = dense_cells(np.asarray(res.waypoints, dtype=np.int64))
+        return np.stack(self.grid.cell_to_world(cells[:, 0], cells[:, 1]), axis=1)
 
     def _lane_cells(self) -> np.ndarray:
         """(H, W) bool: the cells any part of which lies within a shuttling obstacle's radius of its line
@@ -502,14 +526,17 @@ class Navigator:
         a DWA aimed at the goal itself approaches it exponentially: the constant-velocity trajectory that
         ends on it is the best, at v = distance / sim_time, so the last metre took seconds (two suite runs
         timed out within 0.7 m of the goal). Aimed past it, the robot enters the tolerance circle at about
-        3 x tolerance / sim_time (0.45 m/s by default) and brakes to a stop inside it."""
+        3 x tolerance / sim_time (0.45 m/s by default) and brakes to a stop inside it. Where a wall stands
+        that close behind the goal, the farthest of 1/2 and 1/4 of that distance the robot sees (seed 3067
+        timed out 0.06 m outside the tolerance, crawling towards a goal half a metre from the map's edge)."""
         gx, gy = self.goal
         d = math.hypot(gx - x, gy - y)
         if d < 1e-9:
             return None
         reach = 2.0 * self.params.xy_goal_tolerance
-        past = (gx + (gx - x) / d * reach, gy + (gy - y) / d * reach)
-        return past if self._farthest_in_sight((x, y), [past], margin) == 0 else None
+        candidates = [(gx + (gx - x) / d * f * reach, gy + (gy - y) / d * f * reach) for f in (0.25, 0.5, 1.0)]
+        k = self._farthest_in_sight((x, y), candidates, margin)
+        return candidates[k] if k >= 0 else None
 
     def step(self, pose, velocity=(0.0, 0.0), obstacle_xy=None, scan=None, t: float | None = None) -> NavCommand:
         """One control step. ``pose`` = (x, y, yaw), ``velocity`` = (v, w) measured; ``obstacle_xy`` (N, 2)
