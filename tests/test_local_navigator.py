@@ -296,29 +296,6 @@ def test_with_a_wall_close_behind_the_goal_the_robot_aims_past_it_as_far_as_it_s
     assert aimed.min_clearance_m > 0.0
 
 
-def test_a_robot_facing_away_from_its_path_does_not_turn_on_the_spot_in_front_of_an_oncoming_obstacle(
-        monkeypatch):
-    # The robot starts facing away from its path (west, the goal east), and a shuttle comes straight down at
-    # it from 3 m. Turning on the spot first is standing still for a second and a half: the obstacle runs
-    # into it (seeds 9043 and 9099 of the suite were hit so). With a moving obstacle predicted to reach
-    # where it stands, the DWA drives instead, and its evading takes the robot out of the way.
-    from ibjps.sim.world import MovingObstacle
-
-    grid = ibjps.GridMap(np.zeros((40, 40), dtype=bool), resolution=0.5)
-    for speed in (1.2, 1.5):
-        ob = MovingObstacle((5.0, 8.0), (5.0, 1.0), speed, 0.3)
-        w = World(grid, np.empty((0, 2), np.int64), (ob,))
-        r = simulate(w, (5.0, 5.0, math.pi), (15.0, 5.0), max_time_s=20.0)
-        assert r.outcome == "reached" and r.min_clearance_m > 0.2, (speed, r.outcome, r.min_clearance_m)
-    with monkeypatch.context() as m:
-        m.setattr(Navigator, "_standing_meets", lambda self, predicted, x, y: False)
-        for speed in (1.2, 1.5):
-            ob = MovingObstacle((5.0, 8.0), (5.0, 1.0), speed, 0.3)
-            w = World(grid, np.empty((0, 2), np.int64), (ob,))
-            r = simulate(w, (5.0, 5.0, math.pi), (15.0, 5.0), max_time_s=20.0)
-            assert r.outcome == "collision", (speed, r.outcome)
-
-
 def test_an_unknown_static_obstacle_beside_a_moving_one_is_never_taken_for_a_moving_one():
     # As the robot drives past an unknown static cell, the faces its laser lights change and the centroid of
     # the hits jumps: the tracker alone takes it for a moving obstacle about a metre wide. A real one shuttles

@@ -618,17 +618,11 @@ class Navigator:
         tight = self.local_map.clearance([(x, y)], cap_m=r_margin + 1.0)[0] < r_margin + MARGIN_SLACK_M
         sight_margin = p.safety_margin if tight else 0.0
         j_look, j, local_goal = self._local_goal(x, y, sight_margin)
-        moving, transient = self._moving_obstacles()
-        predicted = self._predicted(moving)
         # facing away from the local goal while (nearly) stopped: turn on the spot first -- a DWA window
-        # from rest is too small for a sharp turn, and a curve out of it may not fit between the obstacles.
-        # Not while a moving obstacle is predicted to reach the robot where it stands: turning on the spot
-        # is standing still, and the DWA's evading must get it out of the way (seeds 9043 and 9099 of the
-        # suite were run into turning towards their paths)
+        # from rest is too small for a sharp turn, and a curve out of it may not fit between the obstacles
         err = wrap_angle(math.atan2(local_goal[1] - y, local_goal[0] - x) - yaw)
         if (abs(err) > p.rotate_to_path_angle and abs(velocity[0]) < 0.1 and self._can_rotate(pose)
-                and math.hypot(local_goal[0] - x, local_goal[1] - y) > 1e-3
-                and not self._standing_meets(predicted, x, y)):
+                and math.hypot(local_goal[0] - x, local_goal[1] - y) > 1e-3):
             cmd = self._rotate_towards(yaw + err, yaw, velocity, "turning towards the path")
             return NavCommand(cmd.v, cmd.w, DRIVING, replanned, cmd.reason, local_goal)
         seg = self.path.points[self._i:j_look + 1]
@@ -637,6 +631,7 @@ class Navigator:
             if past is not None:
                 local_goal = past
                 seg = np.vstack([seg, past])
+        moving, transient = self._moving_obstacles()
         exclude = None
         if len(moving):
             # a moving obstacle's cells stay walls for the DWA (a 1-cell-coarse but safe outline of it), except
@@ -647,6 +642,7 @@ class Navigator:
             near = np.hypot(cells[:, 1] - g[0], cells[:, 0] - g[1]) <= reach
             exclude = np.zeros_like(transient)
             exclude[cells[near, 0], cells[near, 1]] = True
+        predicted = self._predicted(moving)
         v_cap = self.blind_speed_limit(pose, transient)
         res = self.dwa.compute(self.local_map, pose, velocity, local_goal, seg, moving=predicted, exclude=exclude,
                                v_cap=v_cap)
@@ -698,17 +694,6 @@ class Navigator:
             v, w = self.dwa.brake(*velocity)
             return NavCommand(v, w, FAILED, replanned, self.reason)
         return NavCommand(res.v, res.w, DRIVING, replanned, "", local_goal, res, v_cap)
-
-    def _standing_meets(self, predicted: np.ndarray, x: float, y: float) -> bool:
-        """A robot standing at (x, y) over the prediction horizon meets one of the ``predicted`` capsules
-        (K, steps, 6): its circle of outer radius overlaps one at some step."""
-        if not len(predicted):
-            return False
-        a, e = predicted[:, :, 0:2], predicted[:, :, 2:4] - predicted[:, :, 0:2]
-        L2 = np.maximum(np.sum(e * e, axis=2), 1e-12)
-        u = np.clip(((x - a[:, :, 0]) * e[:, :, 0] + (y - a[:, :, 1]) * e[:, :, 1]) / L2, 0.0, 1.0)
-        d = np.hypot(x - a[:, :, 0] - u * e[:, :, 0], y - a[:, :, 1] - u * e[:, :, 1])
-        return bool(np.any(d < predicted[:, :, 4] + self.robot.outer_radius_m))
 
     def blind_speed_limit(self, pose, transient: np.ndarray | None = None) -> float | None:
         """The blind-corner speed limit at ``pose`` (m/s), or None when it is off (``occluded_obstacle_vel``
