@@ -281,7 +281,7 @@ class Navigator:
         waypoints = np.asarray(res.waypoints, dtype=np.int64)
         if pruned:
             waypoints = prune_with_clearance(blocked, dense_cells(waypoints).astype(np.int64), clearance / res_m)
-        pts = np.stack(grid.cell_to_world(waypoints[:, 0], waypoints[:, 1]), axis=1)
+        pts = self._cells_to_world(waypoints)
         try:
             sp = smooth(waypoints, grid)
             if np.all(LocalMap(grid).clearance(sp.points, cap_m=radius + 1.0) >= clearance - 1e-9):
@@ -295,7 +295,7 @@ class Navigator:
         lead = self._lead_in(pose, start, base)
         if lead is not None:
             pts = np.concatenate([lead[:-1], pts])
-            blocked = base
+        join_blocked = blocked if lead is None else base  # the lead-in crosses the lane's edge
         # begin at the robot and end exactly at the goal, so the path covers the whole way. The path starts
         # at the centre of the robot's cell, which may lie behind or beside the robot: join the path at the
         # farthest of its first points (two cells' worth) that the robot reaches in a straight line keeping
@@ -307,7 +307,8 @@ class Navigator:
         need = clearance / res_m
         k = 0
         for m in range(len(g_head) - 1, 0, -1):
-            if segment_clearance(blocked, g_here[0], g_here[1], g_head[m, 0], g_head[m, 1], need + 1e-6) >= need:
+            if (segment_clearance(join_blocked, g_here[0], g_here[1], g_head[m, 0], g_head[m, 1], need + 1e-6)
+                    >= need):
                 k = m
                 break
         pts = np.concatenate([[here], pts[k:]])
@@ -338,7 +339,10 @@ class Navigator:
         res = Planner(self.grid.replace(blocked=base)).plan(own, start, "astar", prune=False)
         if not res.found:
             return None
-        cells = dense_cells(np.asarray(res.waypoints, dtype=np.int64))
+        return self._cells_to_world(dense_cells(np.asarray(res.waypoints, dtype=np.int64)))
+
+    def _cells_to_world(self, cells: np.ndarray) -> np.ndarray:
+        """(N, 2) world points of the centres of ``cells`` (N, 2) ``(x, y)``."""
         return np.stack(self.grid.cell_to_world(cells[:, 0], cells[:, 1]), axis=1)
 
     def _lane_cells(self) -> np.ndarray:
