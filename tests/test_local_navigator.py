@@ -364,3 +364,92 @@ def test_a_robot_beside_the_lane_of_a_shuttle_gone_out_of_sight_waits_before_cro
         crossed[rounds] = float(r.t[np.argmax(in_lane)])
         assert crossed[rounds] >= min(window, nav.tracker.memory_s) - 0.5, (rounds, crossed, window)
     assert crossed[0.0] < 1.5 < 4.0 < crossed[kept], crossed
+
+
+def _corridor(x_lo: int, x_hi: int, height: int = 16) -> ibjps.GridMap:
+    """1 m cells: a corridor from x = x_lo to x_hi (m) from y = 1 m to height - 1."""
+    b = np.ones((height, x_hi + 2), bool)
+    for y in range(1, height - 1):
+        b[height - 1 - y, x_lo:x_hi] = False
+    return ibjps.GridMap(b, resolution=1.0)
+
+
+def _crossing_of(nav, y_line: float) -> float:
+    """x where the navigator's path crosses the line y = y_line (the path runs up the corridor)."""
+    xy = densify(nav.global_path_xy, 0.01)
+    k = int(np.argmax(xy[:, 1] >= y_line))
+    return float(xy[k, 0])
+
+
+def _learnt_lane(grid, a, b, speed: float, pose, goal, gate: bool = True):
+    """A navigator on ``grid`` at ``pose`` with ``goal`` that has watched a square shuttle between ``a`` and
+    ``b`` (the laser below it) for five round trips, so that both turning points are settled, and whether
+    moving the crossing (``gate``) changed its path."""
+    from ibjps.sim.world import MovingObstacle
+    from test_local_tracker import DT, faces
+
+    nav = Navigator(grid)
+    assert nav.set_goal(goal, pose)
+    ob = MovingObstacle(a, b, speed, 0.23)
+    watch = 5 * 2.0 * math.dist(a, b) / speed
+    for k in range(int(watch / DT)):
+        nav.tracker.update(faces(ob, k * DT), k * DT, origin=(pose[0], pose[1]))
+    nav.t = watch
+    assert len(nav.tracker.settled_lanes()) == 1
+    changed = nav._cross_lanes_at_gaps(pose) if gate else False
+    return nav, changed
+
+
+def test_a_path_across_a_lane_swept_wall_to_wall_crosses_it_beside_the_wall():
+    # a 0.46 m square shuttles at 1 m/s across a 4 m passage, turning back 0.4 m from each wall. In the
+    # middle the robot must get over the band its capsule sweeps (1.8 m, 1.7 s from rest) while the obstacle
+    # is at either end: 1.6 s per round trip. Beside a wall it only comes while it turns at that end, and
+    # the gap is about 5 s. The path must cross there, keeping the robot's clearance from the wall
+    grid = _corridor(3, 7)
+    pose, goal = (5.0, 4.0, math.pi / 2), (5.0, 13.5)
+    nav, changed = _learnt_lane(grid, (3.4, 8.0), (6.6, 8.0), 1.0, pose, goal)
+    assert changed
+    x = _crossing_of(nav, 8.0)
+    assert abs(x - 5.0) >= 1.5, x
+    xy = densify(nav.global_path_xy, 0.02)
+    assert LocalMap(grid).clearance(xy).min() >= nav.robot.outer_radius_m + nav.params.safety_margin
+    assert np.allclose(xy[-1], goal)
+    # the lane is where it was: asked again, the crossing stays
+    assert not nav._cross_lanes_at_gaps(pose)
+
+
+def test_a_lane_no_crossing_of_which_leaves_time_enough_keeps_the_path():
+    # seed 5092 of the suite: the same square at 0.55 m/s over 1.2 m of a 2 m passage. Even beside a wall
+    # the gap (1.6 s) is shorter than the crossing from rest: moving the crossing would only make the robot
+    # wait longer before it goes round the lane (seed 7009 timed out that way in a trial)
+    grid = _corridor(4, 6)
+    pose, goal = (5.0, 4.0, math.pi / 2), (5.0, 13.5)
+    nav, changed = _learnt_lane(grid, (4.4, 8.0), (5.6, 8.0), 0.55, pose, goal)
+    assert not changed
+
+
+def test_a_path_across_a_short_lane_in_a_wide_hall_passes_beyond_its_end():
+    # the same shuttle in a 6 m hall: beyond either end of its run the robot never meets it
+    grid = _corridor(2, 8)
+    pose, goal = (5.0, 4.0, math.pi / 2), (5.0, 13.5)
+    nav, changed = _learnt_lane(grid, (4.4, 8.0), (5.6, 8.0), 0.55, pose, goal)
+    assert changed
+    radius = nav.tracker.settled_lanes()[0][4]
+    x = _crossing_of(nav, 8.0)
+    # the robot keeps its radius and margin from the obstacle's capsule, which turns at most 0.1 m beyond
+    # where the obstacle does
+    reach = radius + nav.robot.outer_radius_m + nav.params.safety_margin + 0.1
+    assert x <= 4.4 - reach or x >= 5.6 + reach, (x, reach)
+
+
+def test_a_path_across_a_long_lane_keeps_its_crossing():
+    # a shuttle running 5 m across the hall leaves the middle free for seconds on end: no detour for that
+    grid = _corridor(2, 8)
+    pose, goal = (5.0, 4.0, math.pi / 2), (5.0, 13.5)
+    before = None
+    for gate in (False, True):
+        nav, changed = _learnt_lane(grid, (2.5, 8.0), (7.5, 8.0), 0.55, pose, goal, gate)
+        assert not changed
+        x = _crossing_of(nav, 8.0)
+        before = x if before is None else before
+    assert x == before and abs(x - 5.0) < 0.3, (x, before)

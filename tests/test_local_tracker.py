@@ -383,3 +383,15 @@ def test_a_shuttle_lost_from_sight_is_kept_on_its_lane_and_is_moving_when_seen_a
     (tr,) = tracker.moving_tracks()
     assert tr.moving_count == 0 and tr.typical_speed == seen.typical_speed
     assert not len(tracker.lost_lanes(t)), "the obstacle is in sight again: its lane is no longer the guess"
+
+
+def test_a_lane_is_settled_once_the_obstacle_has_turned_at_both_ends_four_times():
+    # settled_lanes feeds the navigator's choice of where to cross a lane: only lanes whose rhythm is known
+    ob = MovingObstacle((-1.0, 0.0), (1.0, 0.0), 1.0, 0.3)  # a round trip every 4 s
+    early, late = watch(ob, 8.0), watch(ob, 20.0)
+    assert len(early.lanes()) == 1 and early.settled_lanes() == []
+    (lane,) = late.settled_lanes()
+    ax, ay, bx, by, radius, speed = lane
+    assert (ax, ay, bx, by, radius) == late.lanes()[0]
+    assert sorted([ax, bx])[0] < -1.0 < 1.0 < sorted([ax, bx])[1] and abs(ay) < 0.1 and abs(by) < 0.1
+    assert speed == pytest.approx(1.0, abs=0.15)

@@ -40,7 +40,7 @@ from ibjps.local.dwa import MARGIN_SLACK_M, DWAPlanner, DWAResult, trajectory_fr
 from ibjps.local.occlusion import blind_speed_limit
 from ibjps.local.params import DWAParams
 from ibjps.local.robot import FourWheelDiffDrive, wrap_angle
-from ibjps.local.tracker import ObstacleTracker, predict, predict_on_lanes
+from ibjps.local.tracker import TURN_MARGIN_M, TURN_SETTLED_MARGIN_M, ObstacleTracker, predict, predict_on_lanes
 
 DRIVING = "driving"
 GOAL_REACHED = "goal_reached"
@@ -158,6 +158,7 @@ class Navigator:
         self._xy_latched = False
         self._wait = None  # (t, remaining) when progress along the path last was made near moving obstacles
         self._avoid_lanes = False  # plans keep off the lines obstacles were seen shuttling along
+        self._gate_memo = {}  # crossings of lanes worked out for the current path (_cross_lanes_at_gaps)
 
     def set_goal(self, goal_xy, pose, goal_yaw: float | None = None, t: float | None = None) -> bool:
         """Plan to ``goal_xy`` (world metres) from ``pose`` = (x, y, yaw); False (``state = "failed"``, see
@@ -340,6 +341,167 @@ class Navigator:
         if not res.found:
             return None
         return self._cells_to_world(dense_cells(np.asarray(res.waypoints, dtype=np.int64)))
+
+    #: Where the path crosses a shuttle's lane decides how long the robot waits there. Crossing at the lane's
+    #: middle, the robot must get across while the obstacle is away at either end; next to an end, while it
+    #: is at the other one; beyond an end, never waits. When the gap at the path's crossing (the time per
+    #: round trip the obstacle stays farther than its radius plus the robot's) is too short to get across
+    #: from rest (plus GATE_REACTION_S), the crossing is moved along the lane to the point of the passage
+    #: with the longest gap, if that one is long enough, once the lane is within GATE_LOOKAHEAD_M ahead.
+    GATE_REACTION_S, GATE_LOOKAHEAD_M, GATE_STEP_M, GATE_CLEAR_M, GATE_JOIN_M = 0.5, 4.0, 0.05, 0.1, 3.0
+
+    def _cross_lanes_at_gaps(self, pose) -> bool:
+        """Move the path's crossing of a settled lane ahead to where its obstacle leaves the longest gap (see
+        GATE_REACTION_S): the path runs straight across the band the obstacle sweeps there. True when the path
+        was changed."""
+        lanes = self.tracker.settled_lanes()
+        base = None
+        for lane in lanes:
+            run = self._band_run(lane)
+            if run is None:
+                continue
+            if base is None:  # the map without the moving obstacles' cells: the crossing times those
+                base = self.local_map.blocked & ~self._transient()
+            # the same lane (to 5 cm), path (the number of paths so far) and crossing give the same gate
+            key = (len(self.history), *run, *(round(float(c) / 0.05) for c in lane))
+            if key not in self._gate_memo:
+                if len(self._gate_memo) > 64:
+                    self._gate_memo.clear()
+                self._gate_memo[key] = self._gate(lane, *run, base)
+            gate = self._gate_memo[key]
+            if gate is not None and self._route_through(gate, *run, base):
+                return True
+        return False
+
+    def _band_run(self, lane) -> tuple[int, int] | None:
+        """``(i0, i1)``: the first run of path points ahead within the band ``lane``'s obstacle sweeps (its
+        radius plus the robot's and the safety margin of its segment), or None: no such run starts ahead
+        within GATE_LOOKAHEAD_M, the robot is in it already (the DWA times that), or the path ends in it (the
+        goal is on the lane)."""
+        ax, ay, bx, by, radius, _ = lane
+        L = math.hypot(bx - ax, by - ay)
+        if L < 1e-6:
+            return None
+        ex, ey = (bx - ax) / L, (by - ay) / L
+        pts, s, i = self.path.points, self.path.s, self._i
+        ahead = pts[i:]
+        u = np.clip((ahead[:, 0] - ax) * ex + (ahead[:, 1] - ay) * ey, 0.0, L)
+        D = radius + self.robot.outer_radius_m + self.params.safety_margin
+        inside = np.hypot(ahead[:, 0] - ax - u * ex, ahead[:, 1] - ay - u * ey) < D
+        if not inside.any():
+            return None
+        i0 = i + int(np.argmax(inside))
+        out = ~inside[i0 - i:]
+        if i0 == i or s[i0] - s[i] > self.GATE_LOOKAHEAD_M or not out.any():
+            return None
+        return i0, i0 + int(np.argmax(out)) - 1
+
+    def _clear(self, p, q, base: np.ndarray) -> bool:
+        """The segment p-q (world metres) keeps the robot's radius and safety margin, and a little more (so
+        the DWA can follow it), from every cell of ``base``."""
+        need = (self.robot.outer_radius_m + self.params.safety_margin + 0.03) / self.grid.resolution
+        g = self.local_map.to_grid([p, q])
+        return segment_clearance(base, g[0, 0], g[0, 1], g[1, 0], g[1, 1], need + 1e-6) >= need
+
+    def _gate(self, lane, i0: int, i1: int, base: np.ndarray):
+        """``(p1, g, p2)``: the straight crossing of ``lane``'s band, from edge to edge through the point g of
+        its line, that leaves the longest gap, when the path's own crossing of the points ``i0..i1`` leaves
+        too short a gap and this one does not (see GATE_REACTION_S); else None. Two directions are tried:
+        square to the lane (the shortest way over) and the path's own (the passage's, usually, where a wall
+        is not square to the lane)."""
+        ax, ay, bx, by, radius, speed = lane
+        L = math.hypot(bx - ax, by - ay)
+        if speed <= 0.0:
+            return None
+        ex, ey = (bx - ax) / L, (by - ay) / L
+        D = radius + self.robot.outer_radius_m + self.params.safety_margin
+        # where the obstacle may run: a lane reaches TURN_MARGIN_M beyond its turning points, the prediction
+        # TURN_SETTLED_MARGIN_M beyond settled ones
+        inset = TURN_MARGIN_M - TURN_SETTLED_MARGIN_M
+        run_lo, run_hi = inset, max(inset, L - inset)
+
+        def gap(uu):  # s per round trip the obstacle's centre stays farther than D from uu
+            if uu - D >= run_hi or uu + D <= run_lo:
+                return math.inf
+            return 2.0 * max(uu - D - run_lo, run_hi - uu - D, 0.0) / speed
+
+        pts = self.path.points
+        chord = pts[i1 + 1] - pts[i0 - 1]
+        if float(np.hypot(*chord)) < 1e-9:
+            return None
+        chord = chord / float(np.hypot(*chord))
+        normal = np.array([-ey, ex]) * (1.0 if chord[0] * -ey + chord[1] * ex >= 0 else -1.0)
+        run = pts[i0:i1 + 1]
+        m = int(np.argmin(np.abs((run[:, 0] - ax) * -ey + (run[:, 1] - ay) * ex)))
+        u0 = float((run[m, 0] - ax) * ex + (run[m, 1] - ay) * ey)
+        # the time the path's own crossing needs, at the angle it crosses at
+        across0 = max(abs(chord[0] * -ey + chord[1] * ex), 0.5)
+        need0 = self._crossing_time(2.0 * (D + self.GATE_CLEAR_M) / across0) + self.GATE_REACTION_S
+        if gap(u0) >= need0:
+            return None  # the path's own crossing will do
+        step, best = self.GATE_STEP_M, None
+        for c in (normal, chord):
+            across = abs(c[0] * -ey + c[1] * ex)  # the sine of the angle between crossing and lane
+            if across < 0.5:
+                continue  # the path runs along the lane rather than across it
+            half = (D + self.GATE_CLEAR_M) / across  # along c, from the lane's line to the band's edge
+
+            def ends(uu, c=c, half=half):
+                g = np.array([ax + uu * ex, ay + uu * ey])
+                return g - half * c, g, g + half * c
+
+            def free(uu):
+                p1, _, p2 = ends(uu)
+                return self._clear(p1, p2, base)
+
+            # the stretch of the lane's line the crossing fits in, round where the path crosses it
+            start = next((u0 + k * sgn * step for k in range(int(0.5 / step) + 1) for sgn in (1, -1)
+                          if free(u0 + k * sgn * step)), None)
+            if start is None:
+                continue
+            lo = hi = start  # (no farther out than the first point the obstacle never comes near)
+            while lo - step > -D - 2.0 and not math.isinf(gap(lo)) and free(lo - step):
+                lo -= step
+            while hi + step < L + D + 2.0 and not math.isinf(gap(hi)) and free(hi + step):
+                hi += step
+            cand = np.arange(lo, hi + 1e-9, step)
+            score = np.array([min(gap(uu), 1e3) for uu in cand]) - 1e-3 * np.abs(cand - u0)  # the nearer of equals
+            k = int(np.argmax(score))
+            need = self._crossing_time(2.0 * half) + self.GATE_REACTION_S
+            if best is None or score[k] > best[0]:
+                best = (score[k], gap(float(cand[k])), need, ends(float(cand[k])))
+        if best is None or best[1] < best[2]:
+            return None  # no crossing leaves time enough
+        return best[3]
+
+    def _crossing_time(self, d: float) -> float:
+        """Seconds to drive ``d`` metres from rest, accelerating at ``acc_lim_x`` up to ``max_vel_x``."""
+        v, a = self.robot.max_vel_x, self.robot.acc_lim_x
+        if d <= v * v / (2.0 * a):
+            return math.sqrt(2.0 * d / a)
+        return v / a + (d - v * v / (2.0 * a)) / v
+
+    def _route_through(self, gate, i0: int, i1: int, base: np.ndarray) -> bool:
+        """Replace the path's points ``i0..i1`` by the crossing ``gate`` = (p1, g, p2), joined to the last
+        point before that sees p1 and the farthest after (within GATE_JOIN_M) that p2 sees. False, path
+        unchanged, when a join is not clear."""
+        p1, g, p2 = gate
+        pts, s, i = self.path.points, self.path.s, self._i
+        k1 = next((k for k in range(i0 - 1, i - 1, -1) if self._clear(pts[k], p1, base)), None)
+        k2 = None
+        for k in range(i1 + 1, len(pts)):
+            if s[k] - s[i1] > self.GATE_JOIN_M or not self._clear(p2, pts[k], base):
+                break
+            k2 = k
+        if k1 is None or k2 is None:
+            return False
+        new = densify(np.concatenate([pts[i:k1 + 1], [p1, g, p2], pts[k2:]]), self.grid.resolution / 2)
+        ns = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(new, axis=0).T))])
+        self.path = GlobalPath(new, ns, self.path.waypoints, self.t)
+        self.history.append(self.path)
+        self._i = 0
+        self._accepted = self._sensed_near_path()
+        return True
 
     def _cells_to_world(self, cells: np.ndarray) -> np.ndarray:
         """(N, 2) world points of the centres of ``cells`` (N, 2) ``(x, y)``."""
@@ -612,6 +774,10 @@ class Navigator:
 
         # ------------------------------------------------ follow the path with the DWA
         self._track(x, y)
+        if self._cross_lanes_at_gaps(pose):
+            replanned = True
+            self._wait = None  # a new crossing: the wait before going round the lanes starts afresh
+            self._track(x, y)
         # A robot that stands no farther than its safety margin from an obstacle aims only at points it may
         # drive to in a straight line, margin kept: the DWA asks that of its trajectories. With the radius
         # alone such a robot, stopped just right of a wall's corner, aimed past the corner along a line it

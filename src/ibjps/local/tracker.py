@@ -331,6 +331,21 @@ class ObstacleTracker:
         that were ever seen where free space had been (``dynamic_t``) have lanes."""
         return [lane for lane in map(self._lane_of, self.tracks + self.lost) if lane is not None]
 
+    def settled_lanes(self) -> list[tuple[float, float, float, float, float, float]]:
+        """The :meth:`lanes` whose both ends are settled turning points (seen TURN_SETTLED times: the
+        obstacle has shown where it turns and how fast it runs), each with its obstacle's typical speed
+        (m/s) as a sixth element."""
+        out = []
+        for tr in self.tracks + self.lost:
+            lane = self._lane_of(tr)
+            if lane is None:
+                continue
+            ax, ay = tr.axis
+            along = [((q[0] - tr.x) * ax + (q[1] - tr.y) * ay, q[2]) for q in tr.turns]
+            if min(along)[1] >= TURN_SETTLED and max(along)[1] >= TURN_SETTLED:
+                out.append((*lane, tr.typical_speed))
+        return out
+
     @staticmethod
     def _lane_of(tr: Track) -> tuple[float, float, float, float, float] | None:
         """The track's lane (see :meth:`lanes`), or None when it has none."""
