@@ -453,3 +453,31 @@ def test_a_path_across_a_long_lane_keeps_its_crossing():
         x = _crossing_of(nav, 8.0)
         before = x if before is None else before
     assert x == before and abs(x - 5.0) < 0.3, (x, before)
+
+
+def test_crossing_a_fast_lane_beside_the_wall_the_robot_gets_over_it_sooner(monkeypatch):
+    # the 4 m passage of the test above, its shuttle at 1.3 m/s: 1.7 s of gap in the middle, against 2.2 s
+    # needed, and about 4 s beside a wall. The robot has watched the lane for 30 s (it is settled); with the
+    # crossing moved it gets over sooner at every phase of the obstacle (measured: 9.3 / 9.25 / 11.2 s
+    # against 13.55 / 10.7 / 13.3 s), and keeps farther from the obstacle's centre (1.2-1.4 m against 1.0-1.3)
+    from ibjps.sim.world import MovingObstacle
+    from test_local_tracker import DT, faces
+
+    grid = _corridor(3, 7, 18)
+    pose, goal = (5.0, 5.0, math.pi / 2), (5.0, 15.5)
+    arrival = {True: [], False: []}
+    for gate in (True, False):
+        if not gate:
+            monkeypatch.setattr(Navigator, "_cross_lanes_at_gaps", lambda self, pose: False)
+        for phase in (0.0, 2.6, 5.2):
+            ob = MovingObstacle((3.4, 8.0), (6.6, 8.0), 1.3, 0.23, phase)
+            nav = Navigator(grid)
+            for k in range(-int(30.0 / DT), 0):
+                nav.tracker.update(faces(ob, k * DT), k * DT, origin=pose[:2])
+            assert len(nav.tracker.settled_lanes()) == 1
+            r = simulate(World(grid, np.empty((0, 2), np.int64), (ob,)), pose, goal, max_time_s=40.0, navigator=nav)
+            assert r.outcome == "reached", (gate, phase, r.outcome, r.reason)
+            assert (r.replans >= 1) == gate  # the moved crossing is a new path
+            arrival[gate].append(r.time_to_goal_s)
+    gains = np.subtract(arrival[False], arrival[True])
+    assert gains.min() > 0.0 and gains.sum() > 3.0, arrival
