@@ -10,8 +10,10 @@ Per control step (:meth:`Navigator.step`):
    radius), the path is re-planned with the global planner (I-BJPS by default) from the robot's cell on the
    map with the sensed obstacles -- the paper's "real-time re-planning";
 3. the robot's progress along the dense global path is tracked (it only moves forward, so the local goal
-   never falls back to a waypoint behind the robot); the local goal is the farthest path point within
-   ``lookahead`` that the robot sees;
+   never falls back to a waypoint behind the robot); where the path ahead crosses the lane of a shuttle
+   whose rhythm is known, too close to its middle to get over in the gap the obstacle leaves, the crossing
+   is moved along the lane to where the gap is long enough (:meth:`Navigator._cross_lanes_at_gaps`); the
+   local goal is the farthest path point within ``lookahead`` that the robot sees;
 4. the DWA chooses (v, w), keeping clear of the moving obstacles as the tracker predicts them (capsules
    along their lines of motion, see :func:`~ibjps.local.tracker.predict`, and the whole lane of a shuttle
    just gone out of sight), no faster, when the blind-corner limit is on, than lets the robot stop before
