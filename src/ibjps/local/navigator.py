@@ -236,7 +236,7 @@ class Navigator:
         from ibjps.planner import Planner
         from ibjps.search.presets import resolve
 
-        base = blocked = self.local_map.blocked & ~self._transient()
+        base = blocked = self._without_moving()
         start_radius = 2
         if self._avoid_lanes:
             lanes = self._lane_cells()
@@ -362,8 +362,8 @@ class Navigator:
             run = self._band_run(lane)
             if run is None:
                 continue
-            if base is None:  # the map without the moving obstacles' cells: the crossing times those
-                base = self.local_map.blocked & ~self._transient()
+            if base is None:  # the moving obstacles' cells left out: the crossing times those
+                base = self._without_moving()
             # the same lane (to 5 cm), path (the number of paths so far) and crossing give the same gate
             key = (len(self.history), *run, *(round(float(c) / 0.05) for c in lane))
             if key not in self._gate_memo:
@@ -380,15 +380,13 @@ class Navigator:
         radius plus the robot's and the safety margin of its segment), or None: no such run starts ahead
         within GATE_LOOKAHEAD_M, the robot is in it already (the DWA times that), or the path ends in it (the
         goal is on the lane)."""
-        ax, ay, bx, by, radius, _ = lane
-        L = math.hypot(bx - ax, by - ay)
+        ax, ay = lane[0], lane[1]
+        L, ex, ey, D = self._lane_frame(lane)
         if L < 1e-6:
             return None
-        ex, ey = (bx - ax) / L, (by - ay) / L
         pts, s, i = self.path.points, self.path.s, self._i
         ahead = pts[i:]
         u = np.clip((ahead[:, 0] - ax) * ex + (ahead[:, 1] - ay) * ey, 0.0, L)
-        D = radius + self.robot.outer_radius_m + self.params.safety_margin
         inside = np.hypot(ahead[:, 0] - ax - u * ex, ahead[:, 1] - ay - u * ey) < D
         if not inside.any():
             return None
@@ -397,6 +395,15 @@ class Navigator:
         if i0 == i or s[i0] - s[i] > self.GATE_LOOKAHEAD_M or not out.any():
             return None
         return i0, i0 + int(np.argmax(out)) - 1
+
+    def _lane_frame(self, lane) -> tuple[float, float, float, float]:
+        """``(L, ex, ey, D)`` of ``lane`` = (ax, ay, bx, by, radius, ...): its length, its unit direction a-b
+        (0, 0 when it has no length), and how far the robot's centre keeps from its line (the obstacle's radius
+        plus the robot's and the safety margin)."""
+        ax, ay, bx, by, radius = lane[:5]
+        L = math.hypot(bx - ax, by - ay)
+        ex, ey = ((bx - ax) / L, (by - ay) / L) if L >= 1e-6 else (0.0, 0.0)
+        return L, ex, ey, radius + self.robot.outer_radius_m + self.params.safety_margin
 
     def _clear(self, p, q, base: np.ndarray) -> bool:
         """The segment p-q (world metres) keeps the robot's radius and safety margin, and a little more (so
@@ -411,12 +418,10 @@ class Navigator:
         too short a gap and this one does not (see GATE_REACTION_S); else None. Two directions are tried:
         square to the lane (the shortest way over) and the path's own (the passage's, usually, where a wall
         is not square to the lane)."""
-        ax, ay, bx, by, radius, speed = lane
-        L = math.hypot(bx - ax, by - ay)
+        ax, ay, speed = lane[0], lane[1], lane[5]
         if speed <= 0.0:
             return None
-        ex, ey = (bx - ax) / L, (by - ay) / L
-        D = radius + self.robot.outer_radius_m + self.params.safety_margin
+        L, ex, ey, D = self._lane_frame(lane)
         # where the obstacle may run: a lane reaches TURN_MARGIN_M beyond its turning points, the prediction
         # TURN_SETTLED_MARGIN_M beyond settled ones
         inset = TURN_MARGIN_M - TURN_SETTLED_MARGIN_M
@@ -616,6 +621,11 @@ class Navigator:
         if not len(lanes):
             return predicted
         return np.concatenate([predicted, predict_on_lanes(lanes, times, growth)])
+
+    def _without_moving(self) -> np.ndarray:
+        """(H, W) bool: the local map's blocked cells without those of the tracked moving obstacles (what the
+        global planner plans on)."""
+        return self.local_map.blocked & ~self._transient()
 
     def _transient(self) -> np.ndarray:
         """(H, W) bool: sensed cells that hold a tracked moving obstacle (see :meth:`_moving_obstacles`). They
