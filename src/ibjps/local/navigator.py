@@ -788,7 +788,6 @@ class Navigator:
         self._track(x, y)
         if self._cross_lanes_at_gaps(pose):
             replanned = True
-            self._wait = None  # a new crossing: the wait before going round the lanes starts afresh
             self._track(x, y)
         # A robot that stands no farther than its safety margin from an obstacle aims only at points it may
         # drive to in a straight line, margin kept: the DWA asks that of its trajectories. With the radius
