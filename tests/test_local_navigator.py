@@ -481,3 +481,27 @@ def test_crossing_a_fast_lane_beside_the_wall_the_robot_gets_over_it_sooner(monk
             arrival[gate].append(r.time_to_goal_s)
     gains = np.subtract(arrival[False], arrival[True])
     assert gains.min() > 0.0 and gains.sum() > 3.0, arrival
+
+
+def test_a_robot_does_not_turn_on_the_spot_into_the_way_of_an_obstacle_coming_at_it(monkeypatch):
+    # suite runs 9043 and 9099: a robot stopped facing away from its path turned on the spot towards it
+    # while an obstacle came straight at it, and was run into. Here a square comes down at 1.2 m/s on the
+    # line the robot stands on, facing away from its goal: turning on the spot (about 2 s), the robot is hit
+    # (measured: at fault from 2.5 m, run into from 3 m); not turning while the obstacle would reach it,
+    # the DWA takes it out of the way, and it reaches the goal 0.4 and 0.6 m clear of the obstacle
+    from ibjps.sim.world import MovingObstacle
+
+    blocked = np.ones((40, 48), bool)
+    blocked[1:-1, 1:-1] = False
+    grid = ibjps.GridMap(blocked, resolution=0.25)
+    for rule in (True, False):
+        if not rule:
+            monkeypatch.setattr(Navigator, "_met_while_turning", lambda self, pose, err: False)
+        for y0 in (7.5, 8.0):
+            ob = MovingObstacle((4.0, y0), (4.0, 1.0), 1.2, 0.25)
+            r = simulate(World(grid, np.empty((0, 2), np.int64), (ob,)), (4.0, 5.0, math.pi), (10.0, 5.0),
+                         max_time_s=30.0)
+            if rule:
+                assert r.outcome == "reached" and r.min_clearance_m >= 0.3, (y0, r.outcome, r.min_clearance_m)
+            else:
+                assert r.outcome == "collision", (y0, r.outcome)

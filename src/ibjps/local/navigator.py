@@ -14,10 +14,12 @@ Per control step (:meth:`Navigator.step`):
    whose rhythm is known, too close to its middle to get over in the gap the obstacle leaves, the crossing
    is moved along the lane to where the gap is long enough (:meth:`Navigator._cross_lanes_at_gaps`); the
    local goal is the farthest path point within ``lookahead`` that the robot sees;
-4. the DWA chooses (v, w), keeping clear of the moving obstacles as the tracker predicts them (capsules
-   along their lines of motion, see :func:`~ibjps.local.tracker.predict`, and the whole lane of a shuttle
-   just gone out of sight), no faster, when the blind-corner limit is on, than lets the robot stop before
-   an obstacle coming out from where it cannot see (:mod:`~ibjps.local.occlusion`);
+4. a robot (nearly) stopped and facing away from the local goal turns on the spot first, unless a moving
+   obstacle coming on would reach it before the turn is done; otherwise the DWA chooses (v, w), keeping
+   clear of the moving obstacles as the tracker predicts them (capsules along their lines of motion, see
+   :func:`~ibjps.local.tracker.predict`, and the whole lane of a shuttle just gone out of sight), no faster,
+   when the blind-corner limit is on, than lets the robot stop before an obstacle coming out from where it
+   cannot see (:mod:`~ibjps.local.occlusion`);
 5. a watchdog turns "no movement for ``oscillation_timeout``" or "no valid trajectory for
    ``controller_patience``" into recovery behaviours (clear far sensed obstacles and replan, rotate in
    place, back off, clear all and replan); after ``max_recoveries`` of them in a row without progress the
@@ -803,7 +805,8 @@ class Navigator:
         # from rest is too small for a sharp turn, and a curve out of it may not fit between the obstacles
         err = wrap_angle(math.atan2(local_goal[1] - y, local_goal[0] - x) - yaw)
         if (abs(err) > p.rotate_to_path_angle and abs(velocity[0]) < 0.1 and self._can_rotate(pose)
-                and math.hypot(local_goal[0] - x, local_goal[1] - y) > 1e-3):
+                and math.hypot(local_goal[0] - x, local_goal[1] - y) > 1e-3
+                and not self._met_while_turning(pose, err)):
             cmd = self._rotate_towards(yaw + err, yaw, velocity, "turning towards the path")
             return NavCommand(cmd.v, cmd.w, DRIVING, replanned, cmd.reason, local_goal)
         seg = self.path.points[self._i:j_look + 1]
@@ -875,6 +878,35 @@ class Navigator:
             v, w = self.dwa.brake(*velocity)
             return NavCommand(v, w, FAILED, replanned, self.reason)
         return NavCommand(res.v, res.w, DRIVING, replanned, "", local_goal, res, v_cap)
+
+    #: a turn on the spot is not begun when a moving obstacle would reach the robot before it is done (s
+    #: added to the turn's own time)
+    TURN_THREAT_S = 0.5
+
+    def _met_while_turning(self, pose, err: float) -> bool:
+        """A tracked moving obstacle, going on at its own fitted velocity (along its line, once that is known),
+        comes within its radius plus the robot's and the safety margin of the robot while it turns ``err`` rad
+        on the spot (plus TURN_THREAT_S). Then the DWA drives instead, and evades: turning on the spot, the
+        robot cannot get out of the way (in suite runs 9043 and 9099 an obstacle coming straight at it ran
+        into it as it turned towards its path). The prediction's capsules, with their growth and either-way
+        ends, were tried for this test first: they reach robots near a lane that are in no danger, and those,
+        driving off from rest instead of turning, left their path."""
+        moving = self._moving_obstacles()[0]
+        if not moving:
+            return False
+        r = self.robot
+        turn = abs(err) / r.max_vel_theta + r.max_vel_theta / r.acc_lim_theta + self.TURN_THREAT_S
+        ts = np.linspace(0.0, turn, 16)
+        keep = r.outer_radius_m + self.params.safety_margin
+        for tr in moving:
+            vx, vy = tr.fit_vx, tr.fit_vy
+            if tr.line_known:  # along its line, as the prediction takes it: the sideways part is jitter
+                a = vx * tr.axis[0] + vy * tr.axis[1]
+                vx, vy = a * tr.axis[0], a * tr.axis[1]
+            d = np.hypot(tr.x + vx * ts - pose[0], tr.y + vy * ts - pose[1])
+            if np.any(d < tr.radius + keep):
+                return True
+        return False
 
     def blind_speed_limit(self, pose, transient: np.ndarray | None = None) -> float | None:
         """The blind-corner speed limit at ``pose`` (m/s), or None when it is off (``occluded_obstacle_vel``
