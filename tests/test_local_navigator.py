@@ -505,3 +505,20 @@ def test_a_robot_does_not_turn_on_the_spot_into_the_way_of_an_obstacle_coming_at
                 assert r.outcome == "reached" and r.min_clearance_m >= 0.3, (y0, r.outcome, r.min_clearance_m)
             else:
                 assert r.outcome == "collision", (y0, r.outcome)
+
+
+def test_a_robot_stuck_at_a_corner_is_not_kept_waiting_by_a_shuttle_passing_now_and_then(monkeypatch):
+    # suite run 9094: from t = 89 s the robot stood at a wall's corner, where no trajectory forward kept its
+    # margin. A shuttle passed by every 5.5 s; each time, for a step, the robot evaded (backing at 0.08 m/s),
+    # and a robot evading counted as held up by the obstacle, so the 6 s watchdog restarted every 5.5 s and
+    # never ran: it stood there until the time ran out (454 s). Now a robot that has not got 0.3 m away for
+    # 2 s is held up only if it could drive with the moving obstacles left out; here it could not, so the
+    # recoveries run and it reaches the goal (at 128.8 s, measured). Replayed from the start of the scenario
+    # up to 135 s, with and without the rule
+    from ibjps.sim.scenarios import random_scenario
+
+    sc = random_scenario(9094, v_max=1.5)
+    for check in (Navigator.HELD_CHECK_S, math.inf):
+        monkeypatch.setattr(Navigator, "HELD_CHECK_S", check)
+        r = simulate(sc.world(), sc.start_pose, sc.goal_xy, max_time_s=135.0)
+        assert (r.outcome == "reached") == math.isfinite(check), (check, r.outcome, r.time_to_goal_s)

@@ -149,6 +149,7 @@ class Navigator:
     def _reset_goal_state(self):
         self._i = 0
         self._anchor = None  # pose where the oscillation timer last restarted
+        self._t_anchor = self.t  # when the robot was last there (moving, not waiting, restarts the timer there)
         self._t_progress = self.t
         self._remaining_at_plan = math.inf
         self._accepted = set()  # sensed cells the current path was planned with (they do not trigger)
@@ -842,10 +843,14 @@ class Navigator:
         moving_near = bool(len(predicted)) and np.min(np.hypot(predicted[:, 0, 0] - x, predicted[:, 0, 1] - y)) <= (
             self.dwa.reach + 1.0)
         held = moving_near
-        if held and abs(res.v) < 0.05 and abs(velocity[0]) < 0.05:
+        if held and ((abs(res.v) < 0.05 and abs(velocity[0]) < 0.05)
+                     or self.t - self._t_anchor > self.HELD_CHECK_S):
             # stopped beside a moving obstacle: held up by it only if, with every moving obstacle left out
             # (predictions and cells), the robot could drive. If not, it is stuck on the static map (say,
-            # against a corner) and the watchdog must run, or it would wait there for ever
+            # against a corner) and the watchdog must run, or it would wait there for ever. Asked too of a
+            # robot that has not got oscillation_distance away for HELD_CHECK_S, whatever it does now: in
+            # suite run 9094 a robot stuck at a wall's corner evaded for a step each time a shuttle passed,
+            # every 5.5 s, and each of those steps restarted the 6 s watchdog; it stood there for 370 s
             alone = self._unstall.compute(self.local_map, pose, velocity, local_goal, seg, moving=None,
                                           exclude=transient)
             held = alone.status == "ok" and abs(alone.v) >= 0.02
@@ -857,7 +862,7 @@ class Navigator:
         # oscillation_distance from where it last restarted
         if self._anchor is None or math.hypot(x - self._anchor[0], y - self._anchor[1]) >= p.oscillation_distance:
             self._anchor = (x, y)
-            self._t_progress = self.t
+            self._t_anchor = self._t_progress = self.t
         # real progress along the path (a metre) ends a series of recoveries
         remaining = (self.path.s[-1] - self.path.s[self._i]) + math.hypot(
             x - self.path.points[self._i, 0], y - self.path.points[self._i, 1])
@@ -878,6 +883,10 @@ class Navigator:
             v, w = self.dwa.brake(*velocity)
             return NavCommand(v, w, FAILED, replanned, self.reason)
         return NavCommand(res.v, res.w, DRIVING, replanned, "", local_goal, res, v_cap)
+
+    #: a robot that has not got oscillation_distance away for this long (s) is held up by a moving obstacle
+    #: only if it could drive with the moving obstacles left out, whatever it does now (see step)
+    HELD_CHECK_S = 2.0
 
     #: a turn on the spot is not begun when a moving obstacle would reach the robot before it is done (s
     #: added to the turn's own time)
@@ -937,7 +946,7 @@ class Navigator:
 
     def _end_recovery(self, pose) -> None:
         self._recovery = None
-        self._t_progress = self.t  # give the robot a fresh oscillation window
+        self._t_progress = self._t_anchor = self.t  # give the robot a fresh oscillation window
         self._anchor = (pose[0], pose[1])
         self.state = DRIVING
 
