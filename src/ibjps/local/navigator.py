@@ -149,7 +149,7 @@ class Navigator:
     def _reset_goal_state(self):
         self._i = 0
         self._anchor = None  # pose where the oscillation timer last restarted
-        self._t_anchor = self.t  # when the robot was last there (moving, not waiting, restarts the timer there)
+        self._t_anchor = self.t  # when the anchor was last set (by moving, never by waiting)
         self._t_progress = self.t
         self._remaining_at_plan = math.inf
         self._accepted = set()  # sensed cells the current path was planned with (they do not trigger)
