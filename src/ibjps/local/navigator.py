@@ -908,10 +908,7 @@ class Navigator:
         ts = np.linspace(0.0, turn, 16)
         keep = r.outer_radius_m + self.params.safety_margin
         for tr in moving:
-            vx, vy = tr.fit_vx, tr.fit_vy
-            if tr.line_known:  # along its line, as the prediction takes it: the sideways part is jitter
-                a = vx * tr.axis[0] + vy * tr.axis[1]
-                vx, vy = a * tr.axis[0], a * tr.axis[1]
+            vx, vy = tr.line_velocity  # as the prediction takes it
             d = np.hypot(tr.x + vx * ts - pose[0], tr.y + vy * ts - pose[1])
             if np.any(d < tr.radius + keep):
                 return True

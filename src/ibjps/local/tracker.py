@@ -73,6 +73,14 @@ class Track:
     def speed(self) -> float:
         return math.hypot(self.vx, self.vy)
 
+    @property
+    def line_velocity(self) -> tuple[float, float]:
+        """The fitted velocity, along its line once that is known (the sideways part is jitter)."""
+        if not self.line_known or self.axis is None:
+            return self.fit_vx, self.fit_vy
+        a = self.fit_vx * self.axis[0] + self.fit_vy * self.axis[1]
+        return a * self.axis[0], a * self.axis[1]
+
 
 def cluster_labels(xy: np.ndarray, link_m: float, dynamic=None, cross_link_m: float | None = None) -> np.ndarray:
     """(N,) group number of each point (single linkage: chained within ``link_m``), from 0. With ``dynamic``
@@ -530,11 +538,7 @@ def predict(tracks, times, growth: float) -> np.ndarray:
     out = np.zeros((len(tracks), len(times), 6))
     for k, tr in enumerate(tracks):
         axis = tr.axis if tr.line_known else None
-        if axis is not None:  # along its line: the fitted velocity's sideways part is jitter
-            a = tr.fit_vx * axis[0] + tr.fit_vy * axis[1]
-            fit_vx, fit_vy = a * axis[0], a * axis[1]
-        else:
-            fit_vx, fit_vy = tr.fit_vx, tr.fit_vy
+        fit_vx, fit_vy = tr.line_velocity
         speed = math.hypot(fit_vx, fit_vy)
         s = max(speed, tr.typical_speed)
         # slow against its recent speed, or its last few centroids moving against the fitted velocity (which
