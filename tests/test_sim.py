@@ -124,6 +124,22 @@ def test_random_scenarios_are_reproducible_and_valid():
         scenario("nope")
 
 
+def test_moving_obstacles_of_random_scenarios_never_pass_through_each_other():
+    # seeds 5000 and 5044 once put two squares on one track, where the laser sees one body that is two
+    times = np.arange(0.0, 120.0, 0.05)
+    pairs = 0
+    for seed in range(5000, 5100):
+        moving = random_scenario(seed).moving
+        where = [np.array([ob.position(t) for t in times]) for ob in moving]
+        for i in range(len(moving)):
+            for j in range(i + 1, len(moving)):
+                reach = moving[i].half_size_m + moving[j].half_size_m
+                apart = np.abs(where[i] - where[j]).max(axis=1) >= reach
+                assert apart.all(), (seed, i, j, float(times[np.argmin(apart)]))
+                pairs += 1
+    assert pairs >= 100  # most scenarios have two or three moving obstacles: the check ran
+
+
 def test_simresult_is_frozen_and_summary_is_json_safe():
     import json
 

@@ -7,8 +7,9 @@
 
 Unknown static obstacles are single cells taken from the global path the robot will first plan, so they
 really block it; a placement that would disconnect start and goal is skipped. A moving obstacle's track is
-perpendicular to the path at a random point, free of every static obstacle (known or not) and away from
-the start and the goal.
+perpendicular to the path at a random point, free of every static obstacle (known or not), away from
+the start and the goal, and far enough from the other moving obstacles' tracks that no two of them ever
+touch (solid bodies do not pass through each other).
 """
 
 from __future__ import annotations
@@ -84,9 +85,10 @@ def _place_static(grid, path_xy, fractions, start_cell, goal_cell, keep_away_m) 
     return np.array(cells, dtype=np.int64).reshape(-1, 2)
 
 
-def _crossing(grid, truth_blocked, path_xy, fraction, half_m, max_half_len_m, avoid_xy, avoid_m):
+def _crossing(grid, truth_blocked, path_xy, fraction, half_m, max_half_len_m, avoid_xy, avoid_m, others=()):
     """A track A-B perpendicular to the path at ``fraction`` of its length, as long as free space allows
-    (up to ``max_half_len_m`` each side); None when there is no room."""
+    (up to ``max_half_len_m`` each side); None when there is no room, or when a square of half side
+    ``half_m`` on it could touch one on an earlier track (``others``: (points, half side) pairs)."""
     from ibjps.local.costmap import LocalMap
 
     truth = LocalMap(grid.replace(blocked=truth_blocked))
@@ -111,6 +113,12 @@ def _crossing(grid, truth_blocked, path_xy, fraction, half_m, max_half_len_m, av
     track = densify(np.array([a, b]), step)
     for ax, ay in avoid_xy:
         if np.min(np.hypot(track[:, 0] - ax, track[:, 1] - ay)) < avoid_m:
+            return None
+    # solid bodies do not pass through each other: two squares on tracks closer than their circumscribed
+    # circles would, sooner or later (a laser then sees one body where there are two)
+    for pts, other_half in others:
+        gap = np.hypot(track[:, None, 0] - pts[None, :, 0], track[:, None, 1] - pts[None, :, 1]).min()
+        if gap < (half_m + other_half) * math.sqrt(2):
             return None
     return (float(a[0]), float(a[1])), (float(b[0]), float(b[1]))
 
@@ -176,7 +184,8 @@ def random_scenario(seed: int, grid: GridMap | None = None, v_max: float = 1.5) 
         for _attempt in range(10):
             half = float(rng.uniform(0.2, 0.35))
             track = _crossing(grid, truth, path, float(rng.uniform(0.15, 0.85)), half, float(rng.uniform(1.5, 4.0)),
-                              [(sx, sy), (gx, gy)], 2.5)
+                              [(sx, sy), (gx, gy)], 2.5,
+                              [(densify(np.array([m.a, m.b]), grid.resolution / 10), m.half_size_m) for m in moving])
             if track is not None:
                 L = math.dist(*track)
                 speed = float(rng.uniform(0.2, 1.0) * v_max)
