@@ -182,11 +182,11 @@ def random_scenario(seed: int, grid: GridMap | None = None, v_max: float = 1.5) 
     gx, gy = grid.cell_to_world(*b)
     moving = []
     for _ in range(int(rng.integers(1, 4))):
+        others = [(densify(np.array([m.a, m.b]), grid.resolution / 10), m.half_size_m) for m in moving]
         for _attempt in range(10):
             half = float(rng.uniform(0.2, 0.35))
             track = _crossing(grid, truth, path, float(rng.uniform(0.15, 0.85)), half, float(rng.uniform(1.5, 4.0)),
-                              [(sx, sy), (gx, gy)], 2.5,
-                              [(densify(np.array([m.a, m.b]), grid.resolution / 10), m.half_size_m) for m in moving])
+                              [(sx, sy), (gx, gy)], 2.5, others)
             if track is not None:
                 L = math.dist(*track)
                 speed = float(rng.uniform(0.2, 1.0) * v_max)
