@@ -106,7 +106,7 @@ def test_after_waiting_for_a_shuttling_obstacle_the_robot_plans_around_its_line(
     grid = _corridor_and_a_way_round()
     ob = MovingObstacle((8.6, 8.5), (17.4, 8.5), 1.0, 0.3)  # along the corridor, never leaving it
     for timeout, plans_round in ((8.0, True), (0.0, False)):
-        nav = Navigator(grid, params=DWAParams(moving_wait_timeout=timeout))
+        nav = Navigator(grid, params=DWAParams(moving_wait_timeout=timeout, moving_wait_round_trips=0.0))
         pose = (3.0, 8.5, 0.0)
         assert nav.set_goal((27.0, 8.5), pose)
         assert _in_corridor(nav.global_path_xy).any()  # the short way first
@@ -126,7 +126,7 @@ def test_after_waiting_for_a_shuttling_obstacle_the_robot_plans_around_its_line(
     # line) covers the cell behind the robot too
     near = (7.7, 8.5)
     ob = MovingObstacle((8.4, 8.5), (17.4, 8.5), 1.0, 0.3)
-    nav = Navigator(grid, params=DWAParams(moving_wait_timeout=8.0))
+    nav = Navigator(grid, params=DWAParams(moving_wait_timeout=8.0, moving_wait_round_trips=0.0))
     assert nav.set_goal((27.0, 8.5), near)
     for k in range(int(20.0 / DT)):
         nav.tracker.update(faces(ob, k * DT), k * DT)
@@ -145,6 +145,38 @@ def test_after_waiting_for_a_shuttling_obstacle_the_robot_plans_around_its_line(
     for k in range(20):
         nav.t = 20.0 + k
         assert not nav._wait_for_moving(pose, True, remaining - k)
+
+
+def test_waiting_at_a_slow_shuttle_the_robot_gives_it_a_round_trip_before_going_round():
+    # the obstacle takes about 19 s there and back along the corridor, more than the 8 s timeout: a gap (had
+    # there been one) comes once per round trip, so the robot waits that long before it plans round
+    from ibjps.local import DWAParams
+    from ibjps.sim.world import MovingObstacle
+    from test_local_tracker import DT, faces
+
+    grid = _corridor_and_a_way_round()
+    near = (7.7, 8.5)  # at the corridor's mouth, 0.7 m from the lane's end
+    ob = MovingObstacle((8.4, 8.5), (17.4, 8.5), 1.0, 0.3)
+    assert DWAParams().moving_wait_round_trips == 1.0
+    for params in (DWAParams(), DWAParams(moving_wait_round_trips=2.0), DWAParams(moving_wait_round_trips=0.0)):
+        nav = Navigator(grid, params=params)
+        assert nav.set_goal((27.0, 8.5), near)
+        for k in range(int(20.0 / DT)):
+            nav.tracker.update(faces(ob, k * DT), k * DT)
+        ((*_, trip),) = nav.tracker.lane_round_trips()
+        assert 16.0 < trip < 22.0  # 2 x (9 m + the turning margins) at about 1 m/s
+        remaining = float(nav.path.s[-1])
+        nav.t = 20.0
+        assert not nav._wait_for_moving(near, True, remaining)  # the wait starts
+        nav.t = 28.1
+        wait = params.moving_wait_round_trips * trip
+        assert nav._wait_for_moving(near, True, remaining) == (wait < 8.1)
+        if wait >= 8.1:
+            nav.t = 20.0 + wait - 0.5
+            assert not nav._wait_for_moving(near, True, remaining)
+            nav.t = 20.0 + wait + 0.1
+            assert nav._wait_for_moving(near, True, remaining)
+        assert not _in_corridor(nav.global_path_xy).any()  # round the lane
 
 
 def _junction_below_a_lane():

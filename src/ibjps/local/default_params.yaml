@@ -104,6 +104,10 @@ replan_min_interval: 1.0
 # how long the robot makes no progress waiting for moving obstacles before it plans around the lines they were
 # seen shuttling along (when there is a way round), s; 0 = never.
 moving_wait_timeout: 8.0
+# ... but not before the obstacles of the learnt lanes near it have had this many round trips (there and back at
+# their typical speed) to leave it a gap: a gap comes once per round trip, and a slow shuttle's is longer than
+# the timeout; 0 = the timeout alone. (2 cost runs at fast shuttles; see the docs.)
+moving_wait_round_trips: 1.0
 # how far ahead along the global path a newly sensed obstacle triggers a replan, metres; 0 = all of it.
 replan_check_distance: 0.0
 # global planner for the first plan and every replan (any of ``ibjps.algorithm_names()``).

@@ -24,9 +24,9 @@ Per control step (:meth:`Navigator.step`):
    ``controller_patience``" into recovery behaviours (clear far sensed obstacles and replan, rotate in
    place, back off, clear all and replan); after ``max_recoveries`` of them in a row without progress the
    goal fails. Waiting for a moving obstacle to pass does not count (while one holds the robot up: with
-   every moving obstacle left out the DWA would drive); but after ``moving_wait_timeout``
-   of waiting without progress the path is re-planned around the lines the obstacles were seen shuttling
-   along, when there is a way round.
+   every moving obstacle left out the DWA would drive); but after ``moving_wait_timeout`` (and at least
+   ``moving_wait_round_trips`` round trips of the shuttles near) of waiting without progress the path is
+   re-planned around the lines the obstacles were seen shuttling along, when there is a way round.
 
 docs/local-planning.md describes each rule and why it is there.
 """
@@ -574,7 +574,7 @@ class Navigator:
         if self._wait is None or remaining < self._wait[1] - 0.5:
             self._wait = (self.t, remaining)
             return False
-        if self.t - self._wait[0] < self.params.moving_wait_timeout:
+        if self.t - self._wait[0] < max(self.params.moving_wait_timeout, self._round_trips_near(pose)):
             return False
         self._avoid_lanes = True  # from now on every plan keeps off them where it can
         self._wait = (self.t, remaining)
@@ -582,6 +582,23 @@ class Navigator:
             return False
         self._wait = None
         return True
+
+    def _round_trips_near(self, pose) -> float:
+        """``moving_wait_round_trips`` times the longest round trip of the shuttles whose learnt lanes lie
+        within the DWA's reach and a metre of the robot (where ``moving_near`` looks), s; 0 when none do. Seed 7092
+        of the suite: a robot waiting 7.7 m from its goal at a shuttle of 0.47 m/s on a 2.3 m lane (9.8 s
+        there and back) gave up after 13 s and took a 61 m way round, just as the gap came."""
+        k = self.params.moving_wait_round_trips
+        if k <= 0:
+            return 0.0
+        x, y = pose[0], pose[1]
+        out = 0.0
+        for ax, ay, bx, by, _r, trip in self.tracker.lane_round_trips():
+            ex, ey = bx - ax, by - ay
+            u = min(1.0, max(0.0, ((x - ax) * ex + (y - ay) * ey) / max(ex * ex + ey * ey, 1e-12)))
+            if math.isfinite(trip) and math.hypot(x - ax - u * ex, y - ay - u * ey) <= self.dwa.reach + 1.0:
+                out = max(out, k * trip)
+        return out
 
     #: a sensed cell seen free this recently (seconds) can hold a moving obstacle
     DYNAMIC_MEMORY_S = 5.0

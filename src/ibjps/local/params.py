@@ -97,6 +97,10 @@ class DWAParams:
     #: how long the robot makes no progress waiting for moving obstacles before it plans around the lines
     #: they were seen shuttling along (when there is a way round), s; 0 = never.
     moving_wait_timeout: float = 8.0
+    #: ... but not before the obstacles of the learnt lanes near it have had this many round trips (there and
+    #: back at their typical speed) to leave it a gap: a gap comes once per round trip, and a slow shuttle's
+    #: is longer than the timeout; 0 = the timeout alone. (2 cost runs at fast shuttles; see the docs.)
+    moving_wait_round_trips: float = 1.0
     #: how far ahead along the global path a newly sensed obstacle triggers a replan, metres; 0 = all of it.
     replan_check_distance: float = 0.0
     #: global planner for the first plan and every replan (any of ``ibjps.algorithm_names()``).
@@ -133,7 +137,7 @@ class DWAParams:
                 raise ValueError(f"DWA parameter {name} must be 0 (no ramp samples) or at least 2, got 1")
         for name in ("heading_weight", "goal_weight", "path_weight", "occdist_weight", "tau", "lookahead",
                      "planner_patience", "replan_min_interval", "replan_check_distance", "max_recoveries",
-                     "moving_wait_timeout",
+                     "moving_wait_timeout", "moving_wait_round_trips",
                      "rotate_to_path_angle", "safety_margin", "moving_uncertainty", "ramp_vx_samples",
                      "ramp_vth_samples",
                      "conservative_reset_dist", "occluded_obstacle_vel", "occluded_obstacle_radius",

@@ -339,6 +339,17 @@ class ObstacleTracker:
         that were ever seen where free space had been (``dynamic_t``) have lanes."""
         return [lane for lane in map(self._lane_of, self.tracks + self.lost) if lane is not None]
 
+    def lane_round_trips(self) -> list[tuple[float, float, float, float, float, float]]:
+        """The :meth:`lanes`, each with the time (s) its obstacle takes there and back at its typical speed
+        as a sixth element (inf when it has no typical speed)."""
+        out = []
+        for tr in self.tracks + self.lost:
+            lane = self._lane_of(tr)
+            if lane is not None:
+                L = math.dist(lane[:2], lane[2:4])
+                out.append((*lane, 2.0 * L / tr.typical_speed if tr.typical_speed > 0 else math.inf))
+        return out
+
     def settled_lanes(self) -> list[tuple[float, float, float, float, float, float]]:
         """The :meth:`lanes` whose both ends are settled turning points (seen TURN_SETTLED times: the
         obstacle has shown where it turns and how fast it runs), each with its obstacle's typical speed
