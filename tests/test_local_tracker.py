@@ -69,6 +69,18 @@ def test_turning_points_are_learned_at_both_ends():
     assert abs(tr.axis[0]) == pytest.approx(1.0, abs=0.02)
 
 
+def test_a_velocity_mostly_across_the_known_line_is_not_put_on_it():
+    from ibjps.local.tracker import Track
+
+    tr = Track(0.0, 0.0, 0.0, 0.0, 0.5, 0.0, history=[(0.0, 0.0, 0.0, 0.6, 0.2)], axis=(1.0, 0.0), line_known=True)
+    tr.fit_vx, tr.fit_vy = 0.6, 0.1  # along the line, a little jitter aside: the jitter is dropped
+    assert tr.line_velocity == pytest.approx((0.6, 0.0))
+    tr.fit_vx, tr.fit_vy = -0.2, 0.6  # mostly across: the line is wrong (seed 7052), the fit stands
+    assert tr.line_velocity == pytest.approx((-0.2, 0.6))
+    cap = predict([tr], [1.0], 0.0)[0, 0]  # and the capsule runs the way the obstacle does
+    assert cap[3] == pytest.approx(0.6, abs=1e-9) and cap[5] == pytest.approx(math.hypot(0.2, 0.6))
+
+
 def test_before_a_turning_point_is_known_the_prediction_reaches_back():
     ob = MovingObstacle((-3.0, 0.0), (3.0, 0.0), 1.0, 0.3)
     tr = watch(ob, 2.0).tracks[0]  # moving +x, no turn seen yet

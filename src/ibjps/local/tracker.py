@@ -75,11 +75,18 @@ class Track:
 
     @property
     def line_velocity(self) -> tuple[float, float]:
-        """The fitted velocity, along its line once that is known (the sideways part is jitter)."""
+        """The fitted velocity, along its line once that is known (the sideways part is jitter) -- unless it
+        runs more across the line than along it: then the line is wrong, and the fitted velocity stands. Seed
+        7052 of the suite: a track took over the line of a lost one 55 degrees off its own (no turning points
+        to check it against); its 0.59 m/s up a corridor's mouth, put on that line, became 0.34 m/s aside,
+        and the robot drove on into it."""
         if not self.line_known or self.axis is None:
             return self.fit_vx, self.fit_vy
-        a = self.fit_vx * self.axis[0] + self.fit_vy * self.axis[1]
-        return a * self.axis[0], a * self.axis[1]
+        ax, ay = self.axis
+        a = self.fit_vx * ax + self.fit_vy * ay
+        if abs(self.fit_vx * ay - self.fit_vy * ax) > abs(a):
+            return self.fit_vx, self.fit_vy
+        return a * ax, a * ay
 
 
 def cluster_labels(xy: np.ndarray, link_m: float, dynamic=None, cross_link_m: float | None = None) -> np.ndarray:
