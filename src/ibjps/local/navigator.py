@@ -39,7 +39,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ibjps.grid.gridmap import GridMap
-from ibjps.local.costmap import SQRT1_2, LocalMap, prune_with_clearance, segment_clearance
+from ibjps.local.costmap import SQRT1_2, LocalMap, _pt_seg, prune_with_clearance, segment_clearance
 from ibjps.local.dwa import MARGIN_SLACK_M, DWAPlanner, DWAResult, trajectory_free
 from ibjps.local.occlusion import blind_speed_limit
 from ibjps.local.params import DWAParams
@@ -594,9 +594,7 @@ class Navigator:
         x, y = pose[0], pose[1]
         out = 0.0
         for ax, ay, bx, by, _r, trip in self.tracker.lane_round_trips():
-            ex, ey = bx - ax, by - ay
-            u = min(1.0, max(0.0, ((x - ax) * ex + (y - ay) * ey) / max(ex * ex + ey * ey, 1e-12)))
-            if math.isfinite(trip) and math.hypot(x - ax - u * ex, y - ay - u * ey) <= self.dwa.reach + 1.0:
+            if math.isfinite(trip) and _pt_seg(x, y, ax, ay, bx, by) <= self.dwa.reach + 1.0:
                 out = max(out, k * trip)
         return out
 
