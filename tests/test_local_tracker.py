@@ -226,6 +226,27 @@ def test_a_new_obstacle_where_the_lost_one_could_not_be_is_a_new_track(x):
     assert len(tracker.lost) == 1
 
 
+@pytest.mark.parametrize("ahead, revived", [(0.8, True), (-0.8, True), (3.0, False), (-3.0, False)])
+def test_a_shuttle_lost_before_any_turn_is_recognised_only_where_it_could_have_got_to(ahead, revived):
+    # watched for 3 s of a 12 m lane (its line known, no turning point yet), hidden for 0.5 s: at 1 m/s it
+    # is within 0.5 m (and a metre's slack) of where it was lost. Before, with no turning point to bound
+    # it, anything within a metre of the unbounded line took over that line (seed 7052: 55 degrees off)
+    ob = MovingObstacle((-6.0, 0.0), (6.0, 0.0), 1.0, 0.3)
+    tracker = watch(ob, 3.0)
+    (tr,) = tracker.tracks
+    assert tr.line_known and not tr.turns
+    x_lost, t = tr.x, 3.0
+    for _ in range(10):
+        t += DT
+        tracker.update(np.empty((0, 2)), t)
+    assert not tracker.tracks and len(tracker.lost) == 1
+    u = np.arange(-0.3, 0.31, 0.05)
+    t += DT
+    (tr,) = tracker.update(np.stack([x_lost + ahead + u, np.full_like(u, -0.3)], 1), t)
+    assert tr.line_known == revived
+    assert len(tracker.lost) == (0 if revived else 1)
+
+
 def test_a_turning_point_bounds_the_prediction_once_seen_twice_and_tighter_once_settled():
     # shuttling -2 <-> 2 m at 1 m/s (8 s a cycle); at 1 m from B heading for it, 2 s and 1.5 s ahead
     ob = MovingObstacle((-2.0, 0.0), (2.0, 0.0), 1.0, 0.3)
@@ -407,3 +428,4 @@ def test_a_lane_is_settled_once_the_obstacle_has_turned_at_both_ends_four_times(
     assert (ax, ay, bx, by, radius) == late.lanes()[0]
     assert sorted([ax, bx])[0] < -1.0 < 1.0 < sorted([ax, bx])[1] and abs(ay) < 0.1 and abs(by) < 0.1
     assert speed == pytest.approx(1.0, abs=0.15)
+

@@ -293,8 +293,8 @@ class ObstacleTracker:
 
     def _revive(self, tr: Track) -> Track:
         """A new track on the line of a recently lost one (within TURN_LATERAL_M of it; within its two
-        turning points give or take a metre; with one, where the lost one could have got to since, not
-        past that point) takes over its line and turning points."""
+        turning points give or take a metre; with fewer, where the lost one could have got to since, and
+        with one not past that point) takes over its line and turning points."""
         for k, old in enumerate(self.lost):
             ax, ay = old.axis
             if abs((tr.x - old.x) * ay - (tr.y - old.y) * ax) > TURN_LATERAL_M:
@@ -303,13 +303,17 @@ class ObstacleTracker:
             if len(along) >= 2:  # its lane is known: within it, give or take a metre
                 if min(along) > 1.0 or max(along) < -1.0:
                     continue
-            elif along:
-                # one end is known: where the lost obstacle could have got to along its line since it was
-                # lost, not beyond that end (seed 15006: a shuttle behind an unknown obstacle was lost and
-                # seen again 1.2 m farther on, every time as a new track, and its lane was never learnt)
+            else:
+                # one end or none is known: where the lost obstacle could have got to along its line since it
+                # was lost (seed 15006: a shuttle behind an unknown obstacle was lost and seen again 1.2 m
+                # farther on, every time as a new track, and its lane was never learnt). With no end known,
+                # the unbounded line alone took in any new track within a metre of it, however far along (in
+                # seed 7052 one 1.1 m along, 0.3 s after the loss of a track of 0.16 m/s; a line taken over
+                # with no turning point to check it was 55 degrees off the new track's motion there)
                 moved = (tr.x - old.x) * ax + (tr.y - old.y) * ay  # from where it was lost, along its line
                 if abs(moved) > max(old.typical_speed, self.min_speed) * (tr.t - old.t) + 1.0:
                     continue
+            if len(along) == 1:  # and not beyond the end it turns at
                 turn = (old.turns[0][0] - old.x) * ax + (old.turns[0][1] - old.y) * ay
                 if turn * moved > 0 and abs(moved) > abs(turn) + 1.0:
                     continue  # it would have gone past the end it turns at
