@@ -429,3 +429,16 @@ def test_a_lane_is_settled_once_the_obstacle_has_turned_at_both_ends_four_times(
     assert sorted([ax, bx])[0] < -1.0 < 1.0 < sorted([ax, bx])[1] and abs(ay) < 0.1 and abs(by) < 0.1
     assert speed == pytest.approx(1.0, abs=0.15)
 
+
+def test_a_lanes_round_trip_is_its_length_there_and_back_and_none_for_an_obstacle_not_moving_now():
+    # the robot waits a round trip at a shuttle (Navigator._round_trips_near); a lane whose obstacle's typical
+    # speed is down to a jitter's (no more than min_speed) has no round trip to wait for, not one of minutes
+    ob = MovingObstacle((-1.0, 0.0), (1.0, 0.0), 1.0, 0.3)
+    tracker = watch(ob, 20.0)
+    ((ax, ay, bx, by, _r, trip),) = tracker.lane_round_trips()
+    (tr,) = tracker.tracks
+    assert trip == pytest.approx(2.0 * math.hypot(bx - ax, by - ay) / tr.typical_speed)
+    assert 4.0 < trip < 7.0  # 2 x (2 m + the turning margins) at about 1 m/s
+    tr.typical_speed = 0.9 * tracker.min_speed
+    ((*_, trip),) = tracker.lane_round_trips()
+    assert trip == math.inf

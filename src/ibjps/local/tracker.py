@@ -352,13 +352,14 @@ class ObstacleTracker:
 
     def lane_round_trips(self) -> list[tuple[float, float, float, float, float, float]]:
         """The :meth:`lanes`, each with the time (s) its obstacle takes there and back at its typical speed
-        as a sixth element (inf when it has no typical speed)."""
+        as a sixth element; inf when that speed is no more than ``min_speed`` (as in :meth:`lost_lanes`: the
+        obstacle is not moving now, and a lane's length over a jitter's speed is no time to wait for)."""
         out = []
         for tr in self.tracks + self.lost:
             lane = self._lane_of(tr)
             if lane is not None:
                 L = math.dist(lane[:2], lane[2:4])
-                out.append((*lane, 2.0 * L / tr.typical_speed if tr.typical_speed > 0 else math.inf))
+                out.append((*lane, 2.0 * L / tr.typical_speed if tr.typical_speed > self.min_speed else math.inf))
         return out
 
     def settled_lanes(self) -> list[tuple[float, float, float, float, float, float]]:
