@@ -6,6 +6,7 @@ import numpy as np
 
 import ibjps
 from ibjps.local import LocalMap, Navigator, densify
+from ibjps.local.costmap import _pt_seg
 from ibjps.sim.runner import simulate
 from ibjps.sim.world import World
 
@@ -458,6 +459,53 @@ def test_a_lane_no_crossing_of_which_leaves_time_enough_keeps_the_path():
     pose, goal = (5.0, 4.0, math.pi / 2), (5.0, 13.5)
     nav, changed = _learnt_lane(grid, (4.4, 8.0), (5.6, 8.0), 0.55, pose, goal)
     assert not changed
+
+
+def test_a_lane_no_crossing_of_which_leaves_time_enough_is_gone_round_at_once_where_there_is_a_way():
+    # the shut door of the test above (the square at 0.55 m/s over 1.2 m), across a 2 m corridor that has a
+    # long way round: seed 9087 of the suite waited 10 s at such a lane before it went round, and timed out
+    # 7 m from its goal. Once the lane is settled the robot plans round it, before any wait
+    grid = _corridor_and_a_way_round()
+    pose, goal = (9.5, 8.5, 0.0), (27.0, 8.5)
+    nav, changed = _learnt_lane(grid, (12.0, 7.9), (12.0, 9.1), 0.55, pose, goal)
+    assert changed
+    xy = densify(nav.global_path_xy, 0.05)
+    (ax, ay, bx, by, r, _speed), = nav.tracker.settled_lanes()
+    assert min(_pt_seg(x, y, ax, ay, bx, by) for x, y in xy) >= r, "the new path keeps off the lane"
+    assert np.allclose(xy[-1], goal)
+    assert not nav._avoid_lanes  # only the shut lane was gone round; later plans are free to cross others
+    # the lane is where it was: asked again on the new path, nothing changes
+    assert not nav._cross_lanes_at_gaps(pose)
+
+
+def test_two_shut_doors_are_both_gone_round_not_one_and_then_the_other():
+    # two 2 m corridors side by side (y 7-9 and 11-13 m, x 8-18 m), each shut by the lane of the test above,
+    # and a long way round along the map's edges. Round the first lane alone the plan goes through the other
+    # corridor; round that one alone, back through the first: a new path every step (seed 9082 of the suite,
+    # in a trial). The lanes found shut are kept, so the second plan goes round both, and stays
+    from ibjps.sim.world import MovingObstacle
+    from test_local_tracker import DT, faces
+
+    b = np.zeros((40, 60), bool)  # 0.5 m cells, 30 x 20 m
+    b[4:14, 16:36] = b[18:22, 16:36] = b[26:36, 16:36] = True
+    grid = ibjps.GridMap(b, resolution=0.5)
+    pose, goal = (7.0, 10.0, 0.0), (25.0, 10.0)
+    obs = [MovingObstacle((9.5, y0 + 0.4), (9.5, y0 + 1.6), 0.55, 0.23) for y0 in (7.0, 11.0)]
+    nav = Navigator(grid)
+    assert nav.set_goal(goal, pose)
+    assert float(nav.path.s[-1]) < 22.0  # straight through a corridor
+    watch = 5 * 2.0 * 1.2 / 0.55
+    for k in range(int(watch / DT)):
+        nav.tracker.update(np.concatenate([faces(ob, k * DT) for ob in obs]), k * DT, origin=pose[:2])
+    nav.t = watch
+    lanes = nav.tracker.settled_lanes()
+    assert len(lanes) == 2
+    changes = [nav._cross_lanes_at_gaps(pose) for _ in range(4)]
+    assert changes == [True, True, False, False], changes
+    xy = densify(nav.global_path_xy, 0.05)
+    for ax, ay, bx, by, r, _speed in lanes:
+        assert min(_pt_seg(x, y, ax, ay, bx, by) for x, y in xy) >= r
+    assert float(nav.path.s[-1]) > 30.0 and np.allclose(xy[-1], goal)  # the long way round
 
 
 def test_a_path_across_a_short_lane_in_a_wide_hall_passes_beyond_its_end():

@@ -52,6 +52,9 @@ RECOVERING = "recovering"
 FAILED = "failed"
 IDLE = "idle"
 
+#: what Navigator._gate gives for a lane no crossing of which leaves time enough to get over (a shut door)
+CLOSED = "closed"
+
 _RECOVERIES = ("clear_and_replan", "rotate", "back_off", "clear_all_and_replan")
 
 
@@ -164,6 +167,8 @@ class Navigator:
         self._wait = None  # (t, remaining) when progress along the path last was made near moving obstacles
         self._avoid_lanes = False  # plans keep off the lines obstacles were seen shuttling along
         self._gate_memo = {}  # crossings of lanes worked out for the current path (_cross_lanes_at_gaps)
+        self._closed_tried = -1  # len(history) when a way round a shut lane was last looked for
+        self._shut = []  # (ax, ay, bx, by, radius) of the lanes found shut on the way to this goal
 
     def set_goal(self, goal_xy, pose, goal_yaw: float | None = None, t: float | None = None) -> bool:
         """Plan to ``goal_xy`` (world metres) from ``pose`` = (x, y, yaw); False (``state = "failed"``, see
@@ -230,10 +235,11 @@ class Navigator:
                         best = (d, (qx, qy))
         return None if best is None else best[1]
 
-    def _replan(self, pose, around_lanes_only: bool = False) -> bool:
+    def _replan(self, pose, around_lanes_only: bool = False, lanes=None) -> bool:
         """Plan from the robot's cell to the goal on the static map plus the sensed obstacles (keeping off the
-        learnt lanes of moving obstacles once ``_avoid_lanes`` is set, where there is a way round them).
-        ``around_lanes_only``: plan only if there are lanes and a way round them, else return False."""
+        learnt lanes of moving obstacles once ``_avoid_lanes`` is set, or off ``lanes`` when given, where there
+        is a way round them). ``around_lanes_only``: plan only if there are lanes and a way round them, else
+        return False."""
         from ibjps.path.metrics import dense_cells
         from ibjps.path.smooth import smooth
         from ibjps.planner import Planner
@@ -241,8 +247,8 @@ class Navigator:
 
         base = blocked = self._without_moving()
         start_radius = 2
-        if self._avoid_lanes:
-            lanes = self._lane_cells()
+        if self._avoid_lanes or lanes is not None:
+            lanes = self._lane_cells(lanes)
             lane_start = self._start_radius()
             if lanes.any() and self._plan_exists(pose, blocked | lanes, lane_start):
                 blocked = blocked | lanes
@@ -357,10 +363,10 @@ class Navigator:
 
     def _cross_lanes_at_gaps(self, pose) -> bool:
         """Move the path's crossing of a settled lane ahead to where its obstacle leaves the longest gap (see
-        GATE_REACTION_S): the path runs straight across the band the obstacle sweeps there. True when the path
-        was changed."""
+        GATE_REACTION_S): the path runs straight across the band the obstacle sweeps there. Where no crossing
+        leaves time enough, plan round the lanes if there is a way. True when the path was changed."""
         lanes = self.tracker.settled_lanes()
-        base = None
+        base, closed = None, []
         for lane in lanes:
             run = self._band_run(lane)
             if run is None:
@@ -374,7 +380,23 @@ class Navigator:
                     self._gate_memo.clear()
                 self._gate_memo[key] = self._gate(lane, *run, base)
             gate = self._gate_memo[key]
-            if gate is not None and self._route_through(gate, *run, base):
+            if gate is CLOSED:
+                closed.append(lane)
+            elif gate is not None and self._route_through(gate, *run, base):
+                return True
+        if closed and self._closed_tried != len(self.history):
+            # a lane ahead is a shut door: no crossing of it leaves time to get over from rest. Waiting there
+            # for the moving-obstacle timeout only loses time before the way round (seed 9087 of the suite
+            # waited 10 s at a 1.1 m lane at 1.1 m/s, took the 61 m way round and timed out 7 m short). Round
+            # the shut lanes only (the way round may cross another lane, at a gap: 9087's does), and every
+            # one found shut on the way to this goal: round one alone, the plan went through another, and
+            # round that one through the first, a new path every step (seed 9082 in a trial)
+            self._closed_tried = len(self.history)  # once per path: a failed plan is not retried each step
+            for lane in closed:
+                if not any(math.dist(lane[:2], q[:2]) + math.dist(lane[2:4], q[2:4]) < 1.0 for q in self._shut):
+                    self._shut.append(tuple(float(c) for c in lane[:5]))
+            if self._replan(pose, around_lanes_only=True, lanes=self._shut):
+                self._wait = None
                 return True
         return False
 
@@ -418,7 +440,8 @@ class Navigator:
     def _gate(self, lane, i0: int, i1: int, base: np.ndarray):
         """``(p1, g, p2)``: the straight crossing of ``lane``'s band, from edge to edge through the point g of
         its line, that leaves the longest gap, when the path's own crossing of the points ``i0..i1`` leaves
-        too short a gap and this one does not (see GATE_REACTION_S); else None. Two directions are tried:
+        too short a gap and this one does not (see GATE_REACTION_S); CLOSED when none leaves gap enough; else
+        (the path's own crossing will do, or the path does not run across the lane) None. Two directions are tried:
         square to the lane (the shortest way over) and the path's own (the passage's, usually, where a wall
         is not square to the lane)."""
         ax, ay, speed = lane[0], lane[1], lane[5]
@@ -480,8 +503,10 @@ class Navigator:
             need = self._crossing_time(2.0 * half) + self.GATE_REACTION_S
             if best is None or score[k] > best[0]:
                 best = (score[k], gap(float(cand[k])), need, ends(float(cand[k])))
-        if best is None or best[1] < best[2]:
-            return None  # no crossing leaves time enough
+        if best is None:
+            return None
+        if best[1] < best[2]:
+            return CLOSED  # no crossing leaves time enough
         return best[3]
 
     def _crossing_time(self, d: float) -> float:
@@ -517,15 +542,16 @@ class Navigator:
         """(N, 2) world points of the centres of ``cells`` (N, 2) ``(x, y)``."""
         return np.stack(self.grid.cell_to_world(cells[:, 0], cells[:, 1]), axis=1)
 
-    def _lane_cells(self) -> np.ndarray:
+    def _lane_cells(self, lanes=None) -> np.ndarray:
         """(H, W) bool: the cells any part of which lies within a shuttling obstacle's radius of its line
-        (:meth:`ObstacleTracker.lanes`), leaving out lines that hold the goal (they must be crossed). A lane
-        may cover the robot, which waits at its edge: a plan then starts outside it (:meth:`_start_radius`)."""
+        (``lanes``, rows ``(ax, ay, bx, by, radius, ...)``; default :meth:`ObstacleTracker.lanes`), leaving out
+        lines that hold the goal (they must be crossed). A lane may cover the robot, which waits at its edge: a
+        plan then starts outside it (:meth:`_start_radius`)."""
         mask = np.zeros(self.local_map.sensed.shape, dtype=bool)
         res = self.grid.resolution
         H, W = mask.shape
         goal = self.grid.world_to_cell(*self.goal)
-        for ax, ay, bx, by, r in self.tracker.lanes():
+        for ax, ay, bx, by, r, *_ in self.tracker.lanes() if lanes is None else lanes:
             reach = r + res * SQRT1_2  # a cell whose centre is this close may touch the capsule
             (ga, gb) = self.local_map.to_grid([[ax, ay], [bx, by]])
             lo = np.floor(np.minimum(ga, gb) - reach / res).astype(int)
