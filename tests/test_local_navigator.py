@@ -602,3 +602,24 @@ def test_a_robot_stuck_at_a_corner_is_not_kept_waiting_by_a_shuttle_passing_now_
         monkeypatch.setattr(Navigator, "HELD_CHECK_S", check)
         r = simulate(sc.world(), sc.start_pose, sc.goal_xy, max_time_s=135.0)
         assert (r.outcome == "reached") == math.isfinite(check), (check, r.outcome, r.time_to_goal_s)
+
+
+def test_a_way_closed_at_the_start_only_by_sensed_cells_is_planned_on_the_known_map():
+    # seed 19053 of the suite gave up at 0 s: "no path on the map with 2 sensed obstacle cells" -- what the
+    # laser saw in the one way to the goal (a moving obstacle, not yet known to move). The known map has a
+    # way: the robot plans it, and the cells are dealt with on the way (here they are gone when it gets there)
+    grid = _corridor(3, 5, 24)  # 2 m wide, y 1-23 m
+    pose, goal = (4.0, 2.0, math.pi / 2), (4.0, 22.0)
+    nav = Navigator(grid)
+    nav.local_map.mark_points([(3.5, 14.5), (4.5, 14.5)])  # across the corridor, beyond the laser's 8 m
+    assert nav.set_goal(goal, pose), nav.reason
+    assert nav.state == "driving" and nav.path_blocked()
+    r = simulate(World(grid), pose, goal, navigator=nav, max_time_s=60.0)
+    assert r.outcome == "reached", (r.outcome, r.reason)
+    # the known map closed: still a clear failure, with its reason
+    closed = Navigator(_corridor(3, 5, 24))
+    b = closed.grid.blocked.copy()
+    b[9, :] = True
+    closed = Navigator(ibjps.GridMap(b, resolution=1.0))
+    closed.local_map.mark_points([(3.5, 4.5)])
+    assert not closed.set_goal(goal, pose) and "unreachable" in closed.reason

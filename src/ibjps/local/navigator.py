@@ -193,7 +193,15 @@ class Navigator:
         self.state = DRIVING
         self.reason = ""
         if not self._replan(pose):
-            return self._fail(f"the goal is unreachable from the start ({self.reason})")
+            why = self.reason
+            # Only what the laser sees now may close the way: a moving obstacle in the one doorway, seen before
+            # the tracker knows it moves (seed 19053 of the suite gave up at 0 s, "no path on the map with 2
+            # sensed obstacle cells"). Plan on the known map, and let the replans and recoveries deal with
+            # those cells as they do on the way (they are not taken as planned round)
+            if not (self.local_map.sensed.any() and self._replan(pose, known_only=True)):
+                return self._fail(f"the goal is unreachable from the start ({why})")
+            self._accepted = set()
+            self._path_blocked = True
         return True
 
     def cancel(self) -> None:
@@ -235,17 +243,17 @@ class Navigator:
                         best = (d, (qx, qy))
         return None if best is None else best[1]
 
-    def _replan(self, pose, around_lanes_only: bool = False, lanes=None) -> bool:
+    def _replan(self, pose, around_lanes_only: bool = False, lanes=None, known_only: bool = False) -> bool:
         """Plan from the robot's cell to the goal on the static map plus the sensed obstacles (keeping off the
         learnt lanes of moving obstacles once ``_avoid_lanes`` is set, or off ``lanes`` when given, where there
         is a way round them). ``around_lanes_only``: plan only if there are lanes and a way round them, else
-        return False."""
+        return False. ``known_only``: on the static map alone."""
         from ibjps.path.metrics import dense_cells
         from ibjps.path.smooth import smooth
         from ibjps.planner import Planner
         from ibjps.search.presets import resolve
 
-        base = blocked = self._without_moving()
+        base = blocked = self.local_map.static_blocked.copy() if known_only else self._without_moving()
         start_radius = 2
         if self._avoid_lanes or lanes is not None:
             lanes = self._lane_cells(lanes)
