@@ -608,7 +608,9 @@ class Navigator:
         if self._wait is None or remaining < self._wait[1] - 0.5:
             self._wait = (self.t, remaining)
             return False
-        if self.t - self._wait[0] < max(self.params.moving_wait_timeout, self._round_trips_near(pose)):
+        waited = self.t - self._wait[0]
+        # the round trips (a pass over the lanes) are asked only once the timeout is up
+        if waited < self.params.moving_wait_timeout or waited < self._round_trips_near(pose):
             return False
         self._avoid_lanes = True  # from now on every plan keeps off them where it can
         self._wait = (self.t, remaining)

@@ -340,7 +340,7 @@ class ObstacleTracker:
             if tr.typical_speed <= self.min_speed or t - tr.t > self.memory_s or tr.t - tr.moving_t > MOVING_HOLD_S:
                 continue
             lane = self._lane_of(tr)
-            if lane is not None and t - tr.t <= rounds * 2.0 * math.dist(lane[:2], lane[2:4]) / tr.typical_speed:
+            if lane is not None and t - tr.t <= rounds * self._round_trip(tr, lane):
                 rows.append((*lane, tr.typical_speed))
         return np.array(rows, dtype=float).reshape(-1, 6)
 
@@ -358,9 +358,14 @@ class ObstacleTracker:
         for tr in self.tracks + self.lost:
             lane = self._lane_of(tr)
             if lane is not None:
-                L = math.dist(lane[:2], lane[2:4])
-                out.append((*lane, 2.0 * L / tr.typical_speed if tr.typical_speed > self.min_speed else math.inf))
+                out.append((*lane, self._round_trip(tr, lane)))
         return out
+
+    def _round_trip(self, tr: Track, lane) -> float:
+        """Seconds ``tr`` takes there and back along ``lane`` at its typical speed; inf at or below ``min_speed``."""
+        if tr.typical_speed <= self.min_speed:
+            return math.inf
+        return 2.0 * math.dist(lane[:2], lane[2:4]) / tr.typical_speed
 
     def settled_lanes(self) -> list[tuple[float, float, float, float, float, float]]:
         """The :meth:`lanes` whose both ends are settled turning points (seen TURN_SETTLED times: the
