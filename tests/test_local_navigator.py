@@ -3,10 +3,12 @@
 import math
 
 import numpy as np
+import pytest
 
 import ibjps
 from ibjps.local import LocalMap, Navigator, densify
 from ibjps.local.costmap import _pt_seg
+from ibjps.local.tracker import TURN_CONFIRM
 from ibjps.sim.runner import simulate
 from ibjps.sim.world import World
 
@@ -414,9 +416,9 @@ def _crossing_of(nav, y_line: float) -> float:
     return float(xy[k, 0])
 
 
-def _learnt_lane(grid, a, b, speed: float, pose, goal, gate: bool = True):
+def _learnt_lane(grid, a, b, speed: float, pose, goal, gate: bool = True, trips: float = 5.0):
     """A navigator on ``grid`` at ``pose`` with ``goal`` that has watched a square shuttle between ``a`` and
-    ``b`` (the laser below it) for five round trips, so that both turning points are settled, and whether
+    ``b`` (the laser below it) for ``trips`` round trips (five: both turning points are settled), and whether
     moving the crossing (``gate``) changed its path."""
     from ibjps.sim.world import MovingObstacle
     from test_local_tracker import DT, faces
@@ -424,11 +426,11 @@ def _learnt_lane(grid, a, b, speed: float, pose, goal, gate: bool = True):
     nav = Navigator(grid)
     assert nav.set_goal(goal, pose)
     ob = MovingObstacle(a, b, speed, 0.23)
-    watch = 5 * 2.0 * math.dist(a, b) / speed
+    watch = trips * 2.0 * math.dist(a, b) / speed
     for k in range(int(watch / DT)):
         nav.tracker.update(faces(ob, k * DT), k * DT, origin=(pose[0], pose[1]))
     nav.t = watch
-    assert len(nav.tracker.settled_lanes()) == 1
+    assert len(nav.tracker.settled_lanes()) == (1 if trips >= 5.0 else 0)
     changed = nav._cross_lanes_at_gaps(pose) if gate else False
     return nav, changed
 
@@ -449,6 +451,23 @@ def test_a_path_across_a_lane_swept_wall_to_wall_crosses_it_beside_the_wall():
     assert np.allclose(xy[-1], goal)
     # the lane is where it was: asked again, the crossing stays
     assert not nav._cross_lanes_at_gaps(pose)
+
+
+@pytest.mark.parametrize("trips, seen", [(1.6, (1, 2)), (2.3, (2, 2))])
+def test_a_lane_is_crossed_at_its_gap_once_both_its_ends_are_confirmed_not_only_once_settled(trips, seen):
+    # the wall-to-wall lane of the test above, watched for fewer round trips: its turning points are seen
+    # ``seen`` times, none four times (settled). A lane settles only after its obstacle has turned at each
+    # end four times: in suite run 5092 the robot stood 14 s at a door it could not cross before that. Seen
+    # twice at each end (TURN_CONFIRM), the obstacle has shown where it turns, and the crossing moves; seen
+    # once at an end, that end may be a centroid's jump, and it does not
+    grid = _corridor(3, 7)
+    pose, goal = (5.0, 4.0, math.pi / 2), (5.0, 13.5)
+    nav, changed = _learnt_lane(grid, (3.4, 8.0), (6.6, 8.0), 1.0, pose, goal, trips=trips)
+    (tr,) = nav.tracker.tracks + nav.tracker.lost
+    assert sorted(q[2] for q in tr.turns) == list(seen)
+    assert changed == (min(seen) >= TURN_CONFIRM)
+    x = _crossing_of(nav, 8.0)
+    assert (abs(x - 5.0) >= 1.5) == changed, x
 
 
 def test_a_lane_no_crossing_of_which_leaves_time_enough_keeps_the_path():

@@ -44,7 +44,14 @@ from ibjps.local.dwa import MARGIN_SLACK_M, DWAPlanner, DWAResult, trajectory_fr
 from ibjps.local.occlusion import blind_speed_limit
 from ibjps.local.params import DWAParams
 from ibjps.local.robot import FourWheelDiffDrive, wrap_angle
-from ibjps.local.tracker import TURN_MARGIN_M, TURN_SETTLED_MARGIN_M, ObstacleTracker, predict, predict_on_lanes
+from ibjps.local.tracker import (
+    TURN_CONFIRM,
+    TURN_MARGIN_M,
+    TURN_SETTLED_MARGIN_M,
+    ObstacleTracker,
+    predict,
+    predict_on_lanes,
+)
 
 DRIVING = "driving"
 GOAL_REACHED = "goal_reached"
@@ -370,10 +377,15 @@ class Navigator:
     GATE_REACTION_S, GATE_LOOKAHEAD_M, GATE_STEP_M, GATE_CLEAR_M, GATE_JOIN_M = 0.5, 4.0, 0.05, 0.1, 3.0
 
     def _cross_lanes_at_gaps(self, pose) -> bool:
-        """Move the path's crossing of a settled lane ahead to where its obstacle leaves the longest gap (see
+        """Move the path's crossing of a lane ahead to where its obstacle leaves the longest gap (see
         GATE_REACTION_S): the path runs straight across the band the obstacle sweeps there. Where no crossing
         leaves time enough, plan round the lanes if there is a way. True when the path was changed."""
-        lanes = self.tracker.settled_lanes()
+        # lanes whose two ends are confirmed (each seen TURN_CONFIRM times), not only settled ones (four
+        # times each): the robot stood at the shut door of suite run 5092 (a 0.56 m/s shuttle) from 27 s,
+        # when its lane was known, to 41 s, when it settled and the robot went round, and timed out on the
+        # way; confirmed, it is gone round at 32 s. Such a lane is timed here as if settled; the DWA's
+        # prediction, wider until it is, still has the last word on when to go
+        lanes = self.tracker.settled_lanes(TURN_CONFIRM)
         base, closed = None, []
         for lane in lanes:
             run = self._band_run(lane)

@@ -367,10 +367,11 @@ class ObstacleTracker:
             return math.inf
         return 2.0 * math.dist(lane[:2], lane[2:4]) / tr.typical_speed
 
-    def settled_lanes(self) -> list[tuple[float, float, float, float, float, float]]:
-        """The :meth:`lanes` whose both ends are settled turning points (seen TURN_SETTLED times: the
-        obstacle has shown where it turns and how fast it runs), each with its obstacle's typical speed
-        (m/s) as a sixth element."""
+    def settled_lanes(self, seen: int | None = None) -> list[tuple[float, float, float, float, float, float]]:
+        """The :meth:`lanes` whose both ends are turning points seen at least ``seen`` times (by default
+        settled ones, seen TURN_SETTLED times: the obstacle has shown where it turns and how fast it runs),
+        each with its obstacle's typical speed (m/s) as a sixth element."""
+        seen = TURN_SETTLED if seen is None else seen
         out = []
         for tr in self.tracks + self.lost:
             lane = self._lane_of(tr)
@@ -378,7 +379,7 @@ class ObstacleTracker:
                 continue
             ax, ay = tr.axis
             along = [((q[0] - tr.x) * ax + (q[1] - tr.y) * ay, q[2]) for q in tr.turns]
-            if min(along)[1] >= TURN_SETTLED and max(along)[1] >= TURN_SETTLED:
+            if min(along)[1] >= seen and max(along)[1] >= seen:
                 out.append((*lane, tr.typical_speed))
         return out
 
