@@ -61,10 +61,10 @@ occdist_weight: 0.1
 tau: 1.0
 # clearance beyond which an obstacle no longer costs anything (the Occ term), metres.
 occ_range: 0.5
-# how far a tracked moving obstacle may stray sideways from its line of motion, as a fraction of its speed per
-# second of prediction (it may turn aside); its predicted radius grows by that much. Turning back along the line
-# is predicted separately (see ``ibjps.local.tracker.predict``). Not applied to a shuttle running between two
-# settled turning points (``ibjps.local.tracker.SETTLED_GROWTH``).
+# turning allowance of a predicted moving obstacle, as a fraction of its speed per second of prediction: its
+# predicted radius grows by ``moving_uncertainty * speed * t`` at ``t`` s ahead, on top of the growth from its
+# velocity's covariance (``predict_sigma``), because a person may turn aside whatever the constant-velocity
+# model says (see ``ibjps.local.predictor``).
 moving_uncertainty: 0.15
 # gap the robot keeps from every obstacle on top of its radius, metres: a trajectory coming closer is discarded
 # (and the global path is pruned with radius + margin, up to half a cell).
@@ -119,3 +119,49 @@ back_off_distance: 0.3
 # sensed obstacles farther than this from the robot are forgotten by the clearing recovery, metres (move_base
 # ``conservative_reset_dist``).
 conservative_reset_dist: 3.0
+# laser hits closer than this are one cluster (single linkage), metres.
+track_cluster_link_m: 0.3
+# ... and never closer than this many beam spacings (range x angular resolution) at the hits' range, so a body
+# far away, or with a missing return, is not split into pieces.
+track_cluster_beam_gaps: 2.5
+# a cluster of fewer hits is noise, not an obstacle.
+track_min_points: 3
+# a cluster wider than this (radius of the smallest circle round its hits) is structure (a wall), not a body
+# whose centre can be seen: its track is never moving, metres.
+track_max_radius_m: 1.0
+# standard deviation of a measured body centre per axis, metres (range noise and viewpoint); the edge resolution
+# (hit spacing on the body) is added to it.
+track_meas_noise_m: 0.05
+# standard deviation of each velocity component of a new track, m/s (how fast an unseen obstacle may be).
+track_init_speed_sigma: 1.5
+# white-noise acceleration spectral density of the steady-motion model (constant velocity, Kalman filter),
+# m^2/s^3: small, so that a speed is known well enough to tell moving from not.
+track_accel_noise: 0.05
+# ... and of the manoeuvre model (turning, starting, stopping), m^2/s^3.
+track_manoeuvre_noise: 3.0
+# how often a track switches between steady motion and manoeuvre (the interacting-multiple-model filter's Markov
+# chain), per second.
+track_manoeuvre_rate: 0.5
+# association gate: largest squared Mahalanobis distance of a cluster from a track's predicted position (chi-
+# square, 2 degrees of freedom; 13.8 keeps 99.9 % of true matches).
+track_gate_chi2: 13.8
+# a track is confirmed after this many updates (a new track that misses a scan before that is dropped).
+track_confirm_hits: 3
+# a confirmed track not seen for this long is deleted, s.
+track_max_unseen_s: 1.0
+# a confirmed track whose speed is confidently above this is moving, m/s.
+track_moving_speed: 0.2
+# "confidently": the speed less this many standard deviations of it (from the filter's covariance).
+track_moving_sigma: 2.0
+# a moving track stays moving this long after its speed last was confidently above the threshold, s (a person
+# who stops in a doorway is still a person).
+track_moving_hold_s: 4.0
+# a track's body radius is the largest cluster radius over this last stretch of time, s.
+track_radius_window_s: 5.0
+# added to that body radius for the track's radius, metres.
+track_radius_margin_m: 0.05
+# the predicted radius grows by this many standard deviations of the predicted position, whose covariance the
+# constant-velocity model propagates.
+predict_sigma: 2.0
+# the predicted radius grows by at most this much (covariance and turning allowance), metres.
+predict_max_growth_m: 1.0

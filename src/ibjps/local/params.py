@@ -54,10 +54,10 @@ class DWAParams:
     tau: float = 1.0
     #: clearance beyond which an obstacle no longer costs anything (the Occ term), metres.
     occ_range: float = 0.5
-    #: how far a tracked moving obstacle may stray sideways from its line of motion, as a fraction of its speed
-    #: per second of prediction (it may turn aside); its predicted radius grows by that much. Turning back
-    #: along the line is predicted separately (see ``ibjps.local.tracker.predict``). Not applied to a shuttle
-    #: running between two settled turning points (``ibjps.local.tracker.SETTLED_GROWTH``).
+    #: turning allowance of a predicted moving obstacle, as a fraction of its speed per second of prediction:
+    #: its predicted radius grows by ``moving_uncertainty * speed * t`` at ``t`` s ahead, on top of the growth
+    #: from its velocity's covariance (``predict_sigma``), because a person may turn aside whatever the
+    #: constant-velocity model says (see ``ibjps.local.predictor``).
     moving_uncertainty: float = 0.15
     #: gap the robot keeps from every obstacle on top of its radius, metres: a trajectory coming closer is
     #: discarded (and the global path is pruned with radius + margin, up to half a cell).
@@ -113,6 +113,54 @@ class DWAParams:
     #: (move_base ``conservative_reset_dist``).
     conservative_reset_dist: float = 3.0
 
+    # --- tracker and predictor of moving obstacles (ibjps.local.tracker, ibjps.local.predictor) ---
+    #: laser hits closer than this are one cluster (single linkage), metres.
+    track_cluster_link_m: float = 0.3
+    #: ... and never closer than this many beam spacings (range x angular resolution) at the hits' range, so
+    #: a body far away, or with a missing return, is not split into pieces.
+    track_cluster_beam_gaps: float = 2.5
+    #: a cluster of fewer hits is noise, not an obstacle.
+    track_min_points: int = 3
+    #: a cluster wider than this (radius of the smallest circle round its hits) is structure (a wall), not a
+    #: body whose centre can be seen: its track is never moving, metres.
+    track_max_radius_m: float = 1.0
+    #: standard deviation of a measured body centre per axis, metres (range noise and viewpoint); the edge
+    #: resolution (hit spacing on the body) is added to it.
+    track_meas_noise_m: float = 0.05
+    #: standard deviation of each velocity component of a new track, m/s (how fast an unseen obstacle may be).
+    track_init_speed_sigma: float = 1.5
+    #: white-noise acceleration spectral density of the steady-motion model (constant velocity, Kalman
+    #: filter), m^2/s^3: small, so that a speed is known well enough to tell moving from not.
+    track_accel_noise: float = 0.05
+    #: ... and of the manoeuvre model (turning, starting, stopping), m^2/s^3.
+    track_manoeuvre_noise: float = 3.0
+    #: how often a track switches between steady motion and manoeuvre (the interacting-multiple-model
+    #: filter's Markov chain), per second.
+    track_manoeuvre_rate: float = 0.5
+    #: association gate: largest squared Mahalanobis distance of a cluster from a track's predicted
+    #: position (chi-square, 2 degrees of freedom; 13.8 keeps 99.9 % of true matches).
+    track_gate_chi2: float = 13.8
+    #: a track is confirmed after this many updates (a new track that misses a scan before that is dropped).
+    track_confirm_hits: int = 3
+    #: a confirmed track not seen for this long is deleted, s.
+    track_max_unseen_s: float = 1.0
+    #: a confirmed track whose speed is confidently above this is moving, m/s.
+    track_moving_speed: float = 0.2
+    #: "confidently": the speed less this many standard deviations of it (from the filter's covariance).
+    track_moving_sigma: float = 2.0
+    #: a moving track stays moving this long after its speed last was confidently above the threshold, s
+    #: (a person who stops in a doorway is still a person).
+    track_moving_hold_s: float = 4.0
+    #: a track's body radius is the largest cluster radius over this last stretch of time, s.
+    track_radius_window_s: float = 5.0
+    #: added to that body radius for the track's radius, metres.
+    track_radius_margin_m: float = 0.05
+    #: the predicted radius grows by this many standard deviations of the predicted position, whose
+    #: covariance the constant-velocity model propagates.
+    predict_sigma: float = 2.0
+    #: the predicted radius grows by at most this much (covariance and turning allowance), metres.
+    predict_max_growth_m: float = 1.0
+
     def __post_init__(self):
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
@@ -142,6 +190,16 @@ class DWAParams:
                      "ramp_vth_samples",
                      "conservative_reset_dist", "occluded_obstacle_vel", "occluded_obstacle_radius",
                      "occluded_reaction_time", "occluded_min_vel"):
+            if getattr(self, name) < 0:
+                raise ValueError(f"DWA parameter {name} must be >= 0, got {getattr(self, name)!r}")
+        # tracker and predictor
+        for name in ("track_cluster_link_m", "track_max_radius_m", "track_meas_noise_m", "track_init_speed_sigma",
+                     "track_accel_noise", "track_manoeuvre_noise", "track_manoeuvre_rate", "track_gate_chi2",
+                     "track_max_unseen_s", "track_confirm_hits", "track_min_points"):
+            if getattr(self, name) <= 0:
+                raise ValueError(f"DWA parameter {name} must be positive, got {getattr(self, name)!r}")
+        for name in ("track_cluster_beam_gaps", "track_moving_speed", "track_moving_sigma", "track_moving_hold_s",
+                     "track_radius_window_s", "track_radius_margin_m", "predict_sigma", "predict_max_growth_m"):
             if getattr(self, name) < 0:
                 raise ValueError(f"DWA parameter {name} must be >= 0, got {getattr(self, name)!r}")
 
