@@ -110,3 +110,56 @@ def test_radius_pruning_keeps_the_clearance_and_never_lengthens(seed):
         seg = segment_clearance(b, float(p[0]), float(p[1]), float(q[0]), float(q[1]), 1.0)
         # every kept segment clears 0.3 (a single step of the dense path clears half a cell by itself)
         assert seg >= 0.3 - 1e-9
+
+
+def _noisy_hits_on_a_face(rng, face_x, n=400, sigma=0.02, origin=(1.0, 2.5)):
+    """Beams from ``origin`` onto the vertical face x = ``face_x`` (y 1.2-3.8 m): exact surface ranges plus
+    Gaussian range noise, as a real lidar reports them."""
+    ang = rng.uniform(-0.6, 0.6, n)
+    dist = (face_x - origin[0]) / np.cos(ang) + rng.normal(0.0, sigma, n)
+    end = np.stack([origin[0] + dist * np.cos(ang), origin[1] + dist * np.sin(ang)], axis=1)
+    return np.array([origin]), end[(end[:, 1] > 1.2) & (end[:, 1] < 3.8)]
+
+
+def test_noisy_hits_on_a_known_wall_are_that_wall():
+    # 0.1 m cells, a known wall from x = 3.0 m: its surface lies on a cell border, and about half of the
+    # noisy hits fall in the free cell in front of it
+    b = np.zeros((50, 50), bool)
+    b[:, 30:] = True
+    lm = LocalMap(ibjps.GridMap(b, resolution=0.1))
+    _, end = _noisy_hits_on_a_face(np.random.default_rng(1), 3.0)
+    cells = np.floor(lm.to_grid(end) + 0.5).astype(int)
+    in_front = ~b[cells[:, 1], cells[:, 0]]
+    assert 0.3 < in_front.mean() < 0.7  # the case to handle is there
+    assert np.all(lm.static_distance(end, cap_m=1.0) <= 0.08)  # 4 sigma
+
+
+def test_an_unknown_box_is_marked_behind_its_surface_and_not_cleared_by_short_beams():
+    grid = ibjps.GridMap(np.zeros((50, 50), bool), resolution=0.1)
+    box = np.zeros((50, 50), bool)
+    box[10:40, 30:35] = True  # the true box, x 3.0-3.5 m, y 1-4 m: not on the known map
+    rng = np.random.default_rng(2)
+    for tol, expect_clean in ((0.08, True), (0.0, False)):
+        lm = LocalMap(grid)
+        for k in range(20):
+            origin, end = _noisy_hits_on_a_face(rng, 3.0, n=200)
+            lm.update_scan(origin, end, np.ones(len(end), bool), t=0.05 * k, surface_tolerance_m=tol)
+        marked = lm.sensed != 0
+        outside = marked & ~box
+        if expect_clean:
+            # every marked cell is a box cell, and the face's cells stay marked scan after scan
+            assert not outside.any()
+            assert marked[14:36, 30].mean() > 0.9
+        else:
+            # without the tolerance the free cells in front of the face are marked and cleared in turn
+            assert outside.any() or marked[14:36, 30].mean() < 0.9
+
+
+def test_forget_within_clears_only_the_cells_near_the_given_discs():
+    lm = LocalMap(ibjps.GridMap(np.zeros((20, 20), bool), resolution=0.1))
+    lm.mark_points([[0.55, 0.55], [1.55, 1.55]])
+    v = lm.version
+    lm.forget_within([(0.55, 0.55)], [0.1])
+    assert lm.sensed.sum() == 1 and lm.version > v
+    c = lm.grid.world_to_cell(1.55, 1.55)
+    assert lm.sensed[c[1], c[0]] == 1

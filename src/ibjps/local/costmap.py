@@ -201,40 +201,52 @@ def dda_step(ix, iy, sx, sy, tdx, tdy, tx, ty):
 
 
 @njit(cache=True)
-def _raytrace(sensed, static_blocked, gx0, gy0, gxs, gys, hits, free_t, now):
-    """Clear the sensed cells crossed by each beam from (gx0, gy0) to (gxs[i], gys[i]), then mark the end
-    cells of the beams that hit (``hits[i]``). Returns the number of cells whose state changed.
+def _raytrace(sensed, static_blocked, gx0, gy0, gxs, gys, hits, mxs, mys, mark, margin, free_t, now):
+    """Clear the sensed cells each beam from (gx0, gy0) to (gxs[i], gys[i]) passed through, then mark the
+    cells (mxs[i], mys[i]) of the beams with ``mark[i]``. Returns the number of cells whose state changed.
 
-    Clearing all beams before marking any (as costmap_2d's obstacle layer does) keeps a cell that this scan
-    saw as an obstacle: a neighbouring beam that grazes its corner would otherwise clear it again.
-    ``free_t[y, x]`` records when a beam last crossed the cell (seen free at time ``now``)."""
+    A beam that hit something clears only the cells it left at least ``margin`` (grid units) before its end:
+    the measured range is the surface's give or take the sensor's noise, so the cell of a surface that lies
+    on a cell border may be reached or not by a noisy beam, and must not be cleared by the short ones. A
+    beam that reached its full range without a return clears everything up to its end. Clearing all beams
+    before marking any (as costmap_2d's obstacle layer does) keeps a cell that this scan saw as an obstacle:
+    a neighbouring beam that grazes its corner would otherwise clear it again. ``free_t[y, x]`` records when
+    a beam last crossed the middle of the cell (seen free at time ``now``)."""
     H, W = sensed.shape
     changed = 0
     for i in range(gxs.shape[0]):
         ax, ay, bx, by = gx0, gy0, gxs[i], gys[i]
-        ex = int(math.floor(bx + 0.5))
-        ey = int(math.floor(by + 0.5))
         dx, dy = bx - ax, by - ay
-        ix, iy, sx, sy, tdx, tdy, tx, ty = dda_start(ax, ay, dx, dy)
-        n = abs(ex - ix) + abs(ey - iy)
         length = math.hypot(dx, dy)
-        for _ in range(n):  # every cell before the end cell is seen free
+        if length <= 0.0:
+            continue
+        # beam parameter (0 at the origin, 1 at the end) up to which a cell must have been left to be cleared
+        t_clear = 1.0 - margin / length if hits[i] else 1.0 + 1e-9
+        ix, iy, sx, sy, tdx, tdy, tx, ty = dda_start(ax, ay, dx, dy)
+        while True:
+            t_exit = min(tx, ty)
+            if t_exit > t_clear:
+                break
             if 0 <= ix < W and 0 <= iy < H:
-                # "seen free" only where the beam crosses the middle of the cell, never a grazed corner: a
-                # free_t says for certain that nothing stood in the cell
-                if length > 0.0 and abs((ix - ax) * dy - (iy - ay) * dx) / length < 0.35:
+                # "seen free" only where the beam crosses the middle of the cell, never a grazed corner
+                if abs((ix - ax) * dy - (iy - ay) * dx) / length < 0.35:
                     free_t[iy, ix] = now
                 if sensed[iy, ix]:
                     sensed[iy, ix] = 0
                     changed += 1
+            if t_exit >= 1.0:
+                break
             ix, iy, tx, ty = dda_step(ix, iy, sx, sy, tdx, tdy, tx, ty)
-        if not hits[i] and 0 <= ex < W and 0 <= ey < H and sensed[ey, ex]:
-            sensed[ey, ex] = 0  # the beam reached its full range inside this cell: nothing there
-            changed += 1
+        if not hits[i]:  # the beam reached its full range inside this cell: nothing there either
+            ex = int(math.floor(bx + 0.5))
+            ey = int(math.floor(by + 0.5))
+            if 0 <= ex < W and 0 <= ey < H and sensed[ey, ex]:
+                sensed[ey, ex] = 0
+                changed += 1
     for i in range(gxs.shape[0]):
-        if hits[i]:
-            ex = int(math.floor(gxs[i] + 0.5))
-            ey = int(math.floor(gys[i] + 0.5))
+        if mark[i]:
+            ex = int(math.floor(mxs[i] + 0.5))
+            ey = int(math.floor(mys[i] + 0.5))
             if 0 <= ex < W and 0 <= ey < H and not sensed[ey, ex] and not static_blocked[ey, ex]:
                 sensed[ey, ex] = 1
                 changed += 1
@@ -257,6 +269,7 @@ class LocalMap:
         self.tf = np.array([ox, oy, math.cos(yaw), math.sin(yaw), grid.resolution, grid.height], dtype=np.float64)
         self.version = 0  # bumped on every change of the sensed layer
         self._cache = None  # (version, blocked, dist_lb)
+        self._static_fields = None  # (blocked, dist_lb) of the known map alone
 
     # ------------------------------------------------------------------ coordinates
     def to_grid(self, xy) -> np.ndarray:
@@ -284,20 +297,81 @@ class LocalMap:
             self.version += 1
         return count
 
-    def update_scan(self, origin_xy, end_xy, hit, t: float = 0.0) -> int:
+    def update_scan(self, origin_xy, end_xy, hit, t: float = 0.0, surface_tolerance_m: float = 0.0,
+                    mark=None) -> int:
         """Integrate one laser scan: beams from ``origin_xy`` to ``end_xy`` (N, 2, world metres); ``hit[i]``
         tells whether beam i ended on an obstacle (False: max range, nothing seen); ``t`` the time of the scan
-        (seconds, for :attr:`free_t`). Returns cells changed."""
-        g0 = self.to_grid(origin_xy)[0]
-        g = self.to_grid(end_xy)
-        hit = np.ascontiguousarray(np.asarray(hit, dtype=np.bool_).reshape(-1))
-        ok = np.isfinite(g).all(axis=1)
+        (seconds, for :attr:`free_t`). Returns cells changed.
+
+        A hit lies on an obstacle's surface give or take ``surface_tolerance_m`` (the range noise): the cells
+        within that distance before the end are neither cleared nor, by this beam, marked, and the cell
+        marked is the one ``surface_tolerance_m`` behind the measured point, inside the body (a surface on a
+        cell border would otherwise be marked in the free cell in front of it about half the time). ``mark``
+        (N,) bool: which hits to mark (default all); the navigator leaves out hits that the known map
+        explains or that belong to a tracked moving obstacle."""
+        o = np.asarray(origin_xy, dtype=np.float64).reshape(-1, 2)[:1]
+        end = np.asarray(end_xy, dtype=np.float64).reshape(-1, 2)
+        hit = np.asarray(hit, dtype=np.bool_).reshape(-1)
+        if len(hit) != len(end):
+            raise ValueError(f"a scan needs one hit flag per beam: {len(end)} beams, {len(hit)} flags")
+        ok = np.isfinite(end).all(axis=1) & bool(np.isfinite(o).all())
+        end, hit = end[ok], hit[ok]
+        do_mark = hit.copy() if mark is None else (np.asarray(mark, dtype=np.bool_).reshape(-1)[ok] & hit)
+        d = end - o
+        n = np.hypot(d[:, 0], d[:, 1])
+        n[n == 0] = 1.0
+        inside = end + (float(surface_tolerance_m) / n)[:, None] * d
+        g0 = self.to_grid(o)[0]
+        g, gm = self.to_grid(end), self.to_grid(inside)
         changed = _raytrace(self.sensed, self.static_blocked, float(g0[0]), float(g0[1]),
-                            np.ascontiguousarray(g[ok, 0]), np.ascontiguousarray(g[ok, 1]), hit[ok], self.free_t,
-                            float(t))
+                            np.ascontiguousarray(g[:, 0]), np.ascontiguousarray(g[:, 1]), np.ascontiguousarray(hit),
+                            np.ascontiguousarray(gm[:, 0]), np.ascontiguousarray(gm[:, 1]),
+                            np.ascontiguousarray(do_mark), float(surface_tolerance_m) / self.grid.resolution,
+                            self.free_t, float(t))
         if changed:
             self.version += 1
         return int(changed)
+
+    def static_distance(self, xy, cap_m: float = 1.0) -> np.ndarray:
+        """Exact distance (metres, at most ``cap_m``) from world points to the nearest cell of the *known*
+        map (or the map edge): a hit within the range noise of it is that wall, not a new obstacle."""
+        if self._static_fields is None:
+            self._static_fields = self._fields(self.static_blocked)
+        blocked, dist = self._static_fields
+        g = self.to_grid(xy)
+        out = np.zeros(len(g))
+        ok = np.isfinite(g).all(axis=1)
+        vals = np.empty(int(ok.sum()))
+        _clearances(blocked, dist, np.ascontiguousarray(g[ok, 0]), np.ascontiguousarray(g[ok, 1]),
+                    float(cap_m) / self.grid.resolution, vals)
+        out[ok] = vals * self.grid.resolution
+        return out
+
+    def forget_within(self, centres_xy, radii_m) -> None:
+        """Forget the sensed cells whose squares come within ``radii_m[k]`` of ``centres_xy[k]`` (cells a
+        tracked moving obstacle marked before it was known to move)."""
+        c = np.asarray(centres_xy, dtype=np.float64).reshape(-1, 2)
+        if len(c) == 0:
+            return
+        g = self.to_grid(c)
+        r = np.asarray(radii_m, dtype=np.float64).reshape(-1) / self.grid.resolution
+        H, W = self.sensed.shape
+        changed = False
+        for (gx, gy), rk in zip(g, r, strict=True):
+            if not (math.isfinite(gx) and math.isfinite(gy) and math.isfinite(rk)):
+                continue
+            x0, x1 = max(0, int(math.floor(gx - rk - 0.5))), min(W - 1, int(math.ceil(gx + rk + 0.5)))
+            y0, y1 = max(0, int(math.floor(gy - rk - 0.5))), min(H - 1, int(math.ceil(gy + rk + 0.5)))
+            if x0 > x1 or y0 > y1:
+                continue
+            yy, xx = np.mgrid[y0:y1 + 1, x0:x1 + 1]
+            near = np.hypot(np.maximum(np.abs(xx - gx) - 0.5, 0), np.maximum(np.abs(yy - gy) - 0.5, 0)) <= rk
+            sub = self.sensed[y0:y1 + 1, x0:x1 + 1]
+            if np.any(sub[near]):
+                sub[near] = 0
+                changed = True
+        if changed:
+            self.version += 1
 
     def forget_sensed(self, centre_xy=None, keep_within_m: float = 0.0) -> None:
         """Forget sensed obstacles (all, or those farther than ``keep_within_m`` from ``centre_xy``)."""
