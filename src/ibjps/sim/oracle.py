@@ -15,9 +15,13 @@ The computation is a reachability sweep in space-time, top to bottom:
 2. Every point is judged with the robot *shrunk* by half a sample cell's diagonal: a point counts as free
    when a robot standing anywhere in its cell might be, so the sampling never rules out a real way.
 3. ``reach(0)`` is the start's cell; ``reach(t + dt)`` = ``reach(t)`` grown by one cell (waiting included),
-   minus the points the static map or a moving obstacle (at its true position at ``t + dt``) rules out.
-   Obstacles are tested at the steps only, which is optimistic as well.
-4. The answer is the first ``t`` whose reachable set touches the goal (within ``xy_goal_tolerance`` plus
+   minus the points the static map or a moving obstacle (at its true position at ``t + dt``, square or
+   disc) rules out. Obstacles are tested at the steps only, which is optimistic as well.
+4. Moving obstacles are taken from a fresh copy of the world (:meth:`~ibjps.sim.world.World.fresh`) rolled
+   on *without a robot*. For shuttling squares and waypoint agents that is their true motion; reactive
+   agents (which avoid the robot) would move differently with a robot among them, so for them the answer
+   is an approximation, not a bound.
+5. The answer is the first ``t`` whose reachable set touches the goal (within ``xy_goal_tolerance`` plus
    half a cell diagonal), or None when that never happens before ``max_time_s`` (or the set dies out).
 """
 
@@ -57,6 +61,8 @@ def earliest_arrival(world, start_xy, goal_xy, *, radius_m: float, v_max: float,
     def distance_from(xy):
         return np.hypot(wx - xy[0], wy - xy[1])
 
+    motion = world.fresh()  # never disturb the caller's world: rolling agents on changes its state
+    shapes = [(ob.shape, ob.size_m) for ob in world.moving]
     d_start = distance_from(start_xy)
     reach = np.zeros((ny, nx), dtype=bool)
     reach[np.unravel_index(np.argmin(d_start), d_start.shape)] = True
@@ -69,13 +75,21 @@ def earliest_arrival(world, start_xy, goal_xy, *, radius_m: float, v_max: float,
         t = k * dt
         grown = ndimage.binary_dilation(reach, structure=structure)
         free = static_free.copy()
-        for ob in world.moving:
-            mx, my = ob.position(t)
-            h = ob.half_size_m
-            # distance from every sample point to the obstacle's square (the whole grid: maps are small)
-            dx = np.maximum(np.abs(wx - mx) - h, 0.0)
-            dy = np.maximum(np.abs(wy - my) - h, 0.0)
-            free &= np.hypot(dx, dy) >= r_eff
+        where = motion.positions(t)
+        centres = world.truth.to_grid(where) if len(where) else where
+        for (shape, size), (mx, my), (cu, cv) in zip(shapes, where, centres):
+            # only the sample points within reach of the obstacle (a window of the grid: rotation keeps
+            # distances, so a window in grid axes holds every point near enough in the world)
+            k = int(math.ceil((size * math.sqrt(2) + r_eff) / cell)) + 2
+            i0, j0 = int(round((cu + 0.5) / step - 0.5)), int(round((cv + 0.5) / step - 0.5))
+            rows, cols = slice(max(j0 - k, 0), max(j0 + k + 1, 0)), slice(max(i0 - k, 0), max(i0 + k + 1, 0))
+            px, py = wx[rows, cols], wy[rows, cols]
+            if shape == "disc":
+                free[rows, cols] &= np.hypot(px - mx, py - my) - size >= r_eff
+            else:
+                dx = np.maximum(np.abs(px - mx) - size, 0.0)
+                dy = np.maximum(np.abs(py - my) - size, 0.0)
+                free[rows, cols] &= np.hypot(dx, dy) >= r_eff
         reach = grown & free
         if not reach.any():
             return None

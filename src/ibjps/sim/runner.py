@@ -1,8 +1,9 @@
 """Run a robot through a :class:`~ibjps.sim.world.World` with the :class:`~ibjps.local.Navigator`.
 
-The loop runs at the controller frequency: move the obstacles, scan, let the navigator decide, apply the
-command to the robot (within its limits) and integrate its pose in sub-steps of at most 2 cm, checking for
-collision at each. A run ends when the goal is reached, the robot touches an obstacle, the navigator gives
+The loop runs at the controller frequency: scan, let the navigator decide, apply the command to the robot
+(within its limits), let the world move its agents on over the control period (:meth:`World.advance`, told
+where the robot is and how it moves, so reactive agents can avoid it), and integrate the robot's pose in
+sub-steps of at most 2 cm, checking for collision at each (obstacles interpolated between agent steps). A run ends when the goal is reached, the robot touches an obstacle, the navigator gives
 up, or time runs out.
 """
 
@@ -73,17 +74,28 @@ class SimResult:
                 "reason": self.reason}
 
 
-def _at_fault(world: World, pose, v: float, w: float, t: float) -> bool:
-    """The robot moved into the moving obstacle it touches: it was driving with a velocity component
-    towards the obstacle's centre (beyond a small threshold)."""
-    ob, _ = world.nearest_moving(pose, t)
-    if ob is None:
+#: a robot moving towards what it touches faster than this (m/s) ran into it.
+AT_FAULT_MPS = 0.05
+
+
+def _at_fault(world: World, pose, v: float, w: float, t: float, circles=None) -> bool:
+    """The robot moved into the moving obstacle it touches: the robot circle nearest the obstacle was
+    moving (through v and w) with a velocity component towards the obstacle's nearest point (its surface
+    for any shape) beyond :data:`AT_FAULT_MPS`."""
+    circles = np.array([[0.0, 0.0, 0.0]]) if circles is None else circles
+    near = world.contact(pose, circles, t)
+    if near is None:
         return False
-    mx, my = ob.position(t)
-    dx, dy = mx - pose[0], my - pose[1]
-    n = math.hypot(dx, dy) or 1.0
-    towards = v * (math.cos(pose[2]) * dx + math.sin(pose[2]) * dy) / n
-    return towards > 0.05
+    _, _, at, surface = near
+    d = np.asarray(surface) - at
+    if math.hypot(*d) < 1e-9:  # overlapping already: towards the obstacle's centre instead
+        d = world.positions(t)[near[0]] - at
+    n = math.hypot(*d) or 1.0
+    # velocity of the circle's centre: v along the heading plus w x (offset from the robot's centre)
+    ox, oy = at[0] - pose[0], at[1] - pose[1]
+    vx = v * math.cos(pose[2]) - w * oy
+    vy = v * math.sin(pose[2]) + w * ox
+    return (vx * d[0] + vy * d[1]) / n > AT_FAULT_MPS
 
 
 def simulate(world: World, start_pose, goal_xy, *, robot: FourWheelDiffDrive | None = None,
@@ -117,8 +129,8 @@ def simulate(world: World, start_pose, goal_xy, *, robot: FourWheelDiffDrive | N
         v = min(max(v, vel[0] - robot.acc_lim_x * T), vel[0] + robot.acc_lim_x * T)
         w = min(max(w, vel[1] - robot.acc_lim_theta * T), vel[1] + robot.acc_lim_theta * T)
         rows.append((t, *pose, v, w, *robot.wheel_speeds(v, w)))
-        for k, ob in enumerate(world.moving):
-            moving[k].append(ob.position(t))
+        for k, xy in enumerate(world.positions(t)):
+            moving[k].append(tuple(xy))
         if cmd.state == GOAL_REACHED:
             outcome, t_goal, reason = REACHED, t, ""
             break
@@ -127,6 +139,7 @@ def simulate(world: World, start_pose, goal_xy, *, robot: FourWheelDiffDrive | N
             break
         n_sub = max(1, int(math.ceil(max(abs(v) * T, abs(w) * T * robot.outer_radius_m) / 0.02)))
         dt = T / n_sub
+        world.advance(t, T, pose, (v * math.cos(pose[2]), v * math.sin(pose[2])), robot.outer_radius_m)
         for _ in range(n_sub):
             new = robot.integrate(pose, v, w, dt)
             travelled += math.hypot(new[0] - pose[0], new[1] - pose[1])
@@ -136,14 +149,14 @@ def simulate(world: World, start_pose, goal_xy, *, robot: FourWheelDiffDrive | N
             min_gap = min(min_gap, gap)
             if gap < 0:
                 outcome, hit_kind = COLLISION, kind
-                fault = kind == "static" or _at_fault(world, pose, v, w, t)
+                fault = kind == "static" or _at_fault(world, pose, v, w, t, circles)
                 reason = f"touched a {kind} obstacle at t = {t:.2f} s"
                 break
         vel = (v, w)
     if outcome != REACHED and (not rows or rows[-1][0] < t):
         rows.append((t, *pose, vel[0], vel[1], *robot.wheel_speeds(*vel)))
-        for k, ob in enumerate(world.moving):
-            moving[k].append(ob.position(t))
+        for k, xy in enumerate(world.positions(t)):
+            moving[k].append(tuple(xy))
     arr = np.array(rows, dtype=float).reshape(-1, 10)
     return SimResult(
         outcome=outcome, t=arr[:, 0], x=arr[:, 1], y=arr[:, 2], yaw=arr[:, 3], v=arr[:, 4], w=arr[:, 5],
