@@ -137,14 +137,16 @@ def test_a_crossing_disc_is_one_moving_track_with_its_velocity(seed, speed):
             assert math.hypot(tr.x - x, tr.y - y) < 0.1
             assert 0.25 <= tr.radius < 0.25 + 0.15
     assert len(ids) == 1
-    # measured: about 0.03-0.05 m/s rms, worst single scan under 0.15 m/s
+    # measured over 10 seeds: 0.04-0.05 m/s rms, worst single scan 0.17 m/s; position 0.03 m rms, 0.06 max;
+    # confidently moving after 0.2-0.5 s at 1-1.5 m/s, up to 1.9 s at 0.5 m/s
     assert max(errors) < 0.2 and math.sqrt(np.mean(np.square(errors))) < 0.1
 
 
 @pytest.mark.parametrize("seed", SEEDS)
 def test_two_discs_passing_keep_their_ids(seed):
     # opposite ways on parallel lines 0.8 m apart (0.3 m between surfaces), the near one hiding the far one
-    # from the sensor while they pass
+    # from the sensor while they pass (measured: no swap down to 0.5 m, surfaces touching, over 10 seeds:
+    # the merged cluster goes to one track, the other coasts at its velocity)
     rng = np.random.default_rng(seed)
     world = lambda t: [Disc(-3.0 + 1.0 * t, 2.0, 0.25), Disc(3.0 - 1.0 * t, 2.8, 0.25)]  # noqa: E731
     who = {}
@@ -301,3 +303,12 @@ def test_parameters_are_validated():
             replace(DWAParams(), **{name: 0})
     with pytest.raises(ValueError):
         replace(DWAParams(), track_moving_hold_s=-1.0)
+
+
+def test_a_cluster_outside_the_gate_starts_a_new_track():
+    # a settled track is predicted to within about 0.1 m; a body 0.7 m off is another body, not it
+    rng = np.random.default_rng(6)
+    *_, (t, tracker, _) = run(lambda t: [Disc(-2.0 + t, 2.0, 0.25)], 2.0, rng=rng)
+    (old,) = confirmed(tracker)
+    labels = tracker.update(scan([Disc(-2.0 + t + DT, 2.7, 0.25)], (0, 0), rng), t + DT, angle_increment=INC)
+    assert old.id not in labels and (labels >= 0).any()
