@@ -92,6 +92,31 @@ def _toward(a, b, step):
     return b
 
 
+
+@njit(cache=True, inline="always")
+def _advance_sc(x, y, th, s, c, v, w, dt):
+    """:func:`_advance` given ``s, c = sin(th), cos(th)``, also returning those of the new yaw (the same
+    numbers, each sine and cosine computed once)."""
+    if abs(w) < 1e-9:
+        return x + v * dt * c, y + v * dt * s, th, s, c
+    th1 = th + w * dt
+    s1, c1 = math.sin(th1), math.cos(th1)
+    x1, y1 = _arc_to(x, y, s, c, s1, c1, v, w, dt)
+    return x1, y1, th1, s1, c1
+
+
+@njit(cache=True, inline="always")
+def _arc_to(x, y, s, c, s1, c1, v, w, dt):
+    """The position :func:`_advance` reaches, given the sines and cosines of the yaw before and after."""
+    if abs(w) < 1e-9:
+        return x + v * dt * c, y + v * dt * s
+    r = v / w
+    return x + r * (s1 - s), y - r * (c1 - c)
+
+
+#: distinct angular speeds whose yaw sequences :func:`evaluate` keeps (the window has vth_samples of them)
+MAX_SHARED_W = 64
+
 #: how much nearer than it already is a robot inside its safety margin may come (m; see circles_at)
 MARGIN_SLACK_M = 0.005
 
@@ -155,6 +180,45 @@ EVADE_EARLY = 5
 EVADE_TOWARDS = 1.0
 
 
+#: slack (m) on every culling bound below, far above the rounding of the gaps it bounds
+CULL_SLACK_M = 1e-6
+
+
+@njit(cache=True)
+def _moving_cull(x0, y0, vs, ws, vts, wts, dt, steps, circles, moving, evade, box, near, n_near):
+    """The bounds :func:`evaluate` culls the moving obstacles with, for every step k and obstacle q: ``box[k, q]``
+    = ``[xlo, xhi, ylo, yhi]``, the bounding box of the capsule's segment grown by the most any sample's gap
+    to it subtracts (its radius + the largest circle radius + half the largest relative step) plus
+    CULL_SLACK_M. A robot circle outside it by d has a gap of more than d to that capsule. ``near[k,
+    :n_near[k]]``: the obstacles whose grown box some robot circle can reach at step k -- every circle stays
+    within (k + 1) dt max|v| + its lever of the start (a chord is no longer than its arc); all of them when
+    ``evade``, where every gap counts."""
+    vmax = 0.0
+    wmax = 0.0
+    for i in range(vs.shape[0]):  # a twist on the way lies between the command and the target
+        vmax = max(vmax, abs(vs[i]), abs(vts[i]))
+        wmax = max(wmax, abs(ws[i]), abs(wts[i]))
+    lever = 0.0
+    rad = -1e300
+    for k in range(circles.shape[0]):
+        lever = max(lever, math.hypot(circles[k, 0], circles[k, 1]))
+        rad = max(rad, circles[k, 2])
+    for k in range(steps):
+        reach = (k + 1) * dt * vmax + lever + CULL_SLACK_M
+        n_near[k] = 0
+        for q in range(moving.shape[0]):
+            grow = moving[q, k, 4] + rad + 0.5 * (vmax + wmax * lever + moving[q, k, 5]) * dt + CULL_SLACK_M
+            ax, ay, bx, by = moving[q, k, 0], moving[q, k, 1], moving[q, k, 2], moving[q, k, 3]
+            b = box[k, q]
+            b[0], b[1] = min(ax, bx) - grow, max(ax, bx) + grow
+            b[2], b[3] = min(ay, by) - grow, max(ay, by) + grow
+            ex = max(b[0] - x0, x0 - b[1], 0.0)
+            ey = max(b[2] - y0, y0 - b[3], 0.0)
+            if evade or math.hypot(ex, ey) <= reach:
+                near[k, n_near[k]] = q
+                n_near[k] += 1
+
+
 @njit(cache=True)
 def evaluate(x0, y0, th0, vs, ws, vts, wts, dv, dw, dt, steps, circles, blocked, dist_lb, tf, goal_x, goal_y,
              path_xy, path_s, weights, reach, occ_range, moving, evade, check_all, cost, gap_out, valid):
@@ -184,8 +248,38 @@ def evaluate(x0, y0, th0, vs, ws, vts, wts, dv, dw, dt, steps, circles, blocked,
     nm = moving.shape[0]
     nc = circles.shape[0]
     H, W = blocked.shape
+    # each circle's lever (how fast it moves with w), and the culling of the moving obstacles (see
+    # _moving_cull): a robot circle outside an obstacle's grown box at a step cannot meet it there
+    lever = np.empty(nc)
+    for k in range(nc):
+        lever[k] = math.hypot(circles[k, 0], circles[k, 1])
+    box = np.empty((steps, nm, 4))
+    near = np.empty((steps, nm), dtype=np.int64)
+    n_near = np.empty(steps, dtype=np.int64)
+    _moving_cull(x0, y0, vs, ws, vts, wts, dt, steps, circles, moving, evade, box, near, n_near)
+    # a constant-twist trajectory's yaw, step by step, depends on w alone: the sines and cosines are worked
+    # out once per w (shared by the window's vx_samples speeds), with the same arithmetic as _advance_sc
+    shared_w = np.empty(MAX_SHARED_W)
+    yaw = np.empty((MAX_SHARED_W, steps, 3))
+    n_shared = 0
+    s0, c0 = math.sin(th0), math.cos(th0)
     for i in range(n):
         x, y, th = x0, y0, th0
+        s, c = s0, c0
+        row = -1
+        if vs[i] == vts[i] and ws[i] == wts[i]:
+            for j in range(n_shared):
+                if shared_w[j] == ws[i]:
+                    row = j
+                    break
+            if row < 0 and n_shared < MAX_SHARED_W:
+                row = n_shared
+                n_shared += 1
+                shared_w[row] = ws[i]
+                t_, s_, c_ = th0, s0, c0
+                for step_k in range(steps):
+                    _, _, t_, s_, c_ = _advance_sc(0.0, 0.0, t_, s_, c_, 0.0, ws[i], dt)
+                    yaw[row, step_k, 0], yaw[row, step_k, 1], yaw[row, step_k, 2] = t_, s_, c_
         ok = True
         best_gap = occ_range
         dyn_hit = (steps + 1) * dt  # time of the first predicted meeting with a moving obstacle
@@ -196,43 +290,24 @@ def evaluate(x0, y0, th0, vs, ws, vts, wts, dv, dw, dt, steps, circles, blocked,
         for step_k in range(steps):
             v = _toward(vs[i], vts[i], dv * step_k)
             w = _toward(ws[i], wts[i], dw * step_k)
-            x, y, th = _advance(x, y, th, v, w, dt)
-            c, s = math.cos(th), math.sin(th)
+            if row >= 0:
+                th, s1, c1 = yaw[row, step_k, 0], yaw[row, step_k, 1], yaw[row, step_k, 2]
+                x, y = _arc_to(x, y, s, c, s1, c1, v, w, dt)
+                s, c = s1, c1
+            else:
+                x, y, th, s, c = _advance_sc(x, y, th, s, c, v, w, dt)
             tk = (step_k + 1) * dt
+            # evading, every gap counts towards the smallest (a culled one is larger than the smallest so far
+            # and positive); at the steps whose gaps measure the closing-in, none is culled
+            cull_above = 0.0
+            if evade:
+                cull_above = 1e300 if step_k == 0 or step_k == EVADE_EARLY else max(dyn_gap, 0.0)
             for k in range(nc):
                 ox, oy, rad = circles[k, 0], circles[k, 1], circles[k, 2]
                 px = x + c * ox - s * oy
                 py = y + s * ox + c * oy
-                if dyn_hit > tk or evade:
-                    for q in range(nm):
-                        # the obstacle is within moving[q, step_k, 4] of the segment a-b at this step
-                        ax, ay = moving[q, step_k, 0], moving[q, step_k, 1]
-                        ex, ey = moving[q, step_k, 2] - ax, moving[q, step_k, 3] - ay
-                        L2 = ex * ex + ey * ey
-                        u = 0.0
-                        if L2 > 0.0:
-                            u = min(1.0, max(0.0, ((px - ax) * ex + (py - ay) * ey) / L2))
-                        # between two steps the two move apart by at most `rel`; half of it on the radius
-                        # keeps them apart in between as well
-                        rel = (abs(v) + abs(w) * math.hypot(ox, oy) + moving[q, step_k, 5]) * dt
-                        gap_q = math.hypot(px - ax - u * ex, py - ay - u * ey) - (moving[q, step_k, 4] + rad
-                                                                                  + 0.5 * rel)
-                        if gap_q < dyn_gap:
-                            dyn_gap = gap_q
-                        if step_k == 0 and gap_q < gap_first:
-                            gap_first = gap_q
-                        if step_k == EVADE_EARLY and gap_q < gap_early:
-                            gap_early = gap_q
-                        if gap_q < 0.0 and dyn_hit > tk:
-                            dyn_hit = tk
-                            dx, dy = ax + u * ex - px, ay + u * ey - py
-                            dn = math.hypot(dx, dy)
-                            meet_towards = abs(v) if dn < 1e-9 else max(0.0, v * (c * dx + s * dy) / dn)
-                            if not evade:
-                                ok = False
-                                break
-                if not ok:
-                    break
+                # static obstacles first: a point in a blocked cell (or off the map) rules the trajectory out
+                # whatever the moving ones do (and an invalid trajectory's evading terms are never read)
                 gx, gy = world_to_grid(px, py, tf)
                 cx = int(math.floor(gx + 0.5))
                 cy = int(math.floor(gy + 0.5))
@@ -243,6 +318,39 @@ def evaluate(x0, y0, th0, vs, ws, vts, wts, dv, dw, dt, steps, circles, blocked,
                 approx = (_bilinear(dist_lb, gx, gy) - 0.5) * res - rad
                 if approx < best_gap:
                     best_gap = max(approx, 0.0)
+                for j in range(n_near[step_k]):
+                    q = near[step_k, j]
+                    # outside the grown box by more than cull_above: the gap is larger (see _moving_cull)
+                    b = box[step_k, q]
+                    if max(b[0] - px, px - b[1], b[2] - py, py - b[3]) > cull_above:
+                        continue
+                    # the obstacle is within moving[q, step_k, 4] of the segment a-b at this step
+                    ax, ay = moving[q, step_k, 0], moving[q, step_k, 1]
+                    ex, ey = moving[q, step_k, 2] - ax, moving[q, step_k, 3] - ay
+                    L2 = ex * ex + ey * ey
+                    u = 0.0
+                    if L2 > 0.0:
+                        u = min(1.0, max(0.0, ((px - ax) * ex + (py - ay) * ey) / L2))
+                    # between two steps the two move apart by at most `rel`; half of it on the radius keeps
+                    # them apart in between as well
+                    rel = (abs(v) + abs(w) * lever[k] + moving[q, step_k, 5]) * dt
+                    gap_q = math.hypot(px - ax - u * ex, py - ay - u * ey) - (moving[q, step_k, 4] + rad + 0.5 * rel)
+                    if gap_q < dyn_gap:
+                        dyn_gap = gap_q
+                    if step_k == 0 and gap_q < gap_first:
+                        gap_first = gap_q
+                    if step_k == EVADE_EARLY and gap_q < gap_early:
+                        gap_early = gap_q
+                    if gap_q < 0.0 and dyn_hit > tk:
+                        dyn_hit = tk
+                        dx, dy = ax + u * ex - px, ay + u * ey - py
+                        dn = math.hypot(dx, dy)
+                        meet_towards = abs(v) if dn < 1e-9 else max(0.0, v * (c * dx + s * dy) / dn)
+                        if not evade:
+                            ok = False
+                            break
+                if not ok:
+                    break
             if not ok:
                 break
         valid[i] = ok
