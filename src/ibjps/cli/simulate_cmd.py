@@ -18,14 +18,23 @@ Simulate the paper's Sec. 4.3 experiment: the robot follows the I-BJPS + Bezier
 global path with the DWA (Eq. 8), senses obstacles that were not on the map with
 a simulated laser and re-plans when they block the path.
 
-Without MAP it runs the bundled 'paper30' scenario (the paper's Fig. 12). With
-MAP (a bundled name or a file) it runs a random scenario on it (--seed). Writes
-the Fig. 12 panels as a PNG (and --gif an animation) and prints the outcome;
-exit code 0 when the goal was reached, 1 when not.
+Without MAP it runs the bundled 'paper30' scenario (the paper's Fig. 12), or
+--scenario FAMILY-SEED (e.g. crowd-7; random-SEED is shuttles-SEED). With MAP
+(a bundled name or a file) it runs scenario --seed of --family on it (shuttles,
+wanderers or static: the other families make their own maps). Writes the
+Fig. 12 panels as a PNG (and --gif an animation) and prints the outcome; exit
+code 0 when the goal was reached, 1 when not.
 
---suite N runs N seeded random scenarios on the bundled maps with our DWA and
-with the baseline DWA without the Path term (gamma = 0), and prints and writes
-the comparison (success, collisions, timeouts, time to goal, clearance).
+Families: shuttles (squares crossing the path), wanderers (people on random
+waypoints), crowd (people avoiding each other and the robot), corridor
+(head-on and overtaken people), doorway (people stopping in doorways), static
+(unknown static obstacles only). Every scenario is solvable by an omniscient
+robot. The laser has range noise, angular jitter and missing returns.
+
+--suite N runs N seeded scenarios of --family with our DWA and with the
+baseline DWA without the Path term (gamma = 0), and prints and writes the
+comparison (success, collisions, timeouts, time to goal, clearance).
+--irsim WORLD.yaml runs the IR-SIM world instead (ibjps.integrations.irsim).
 Parameters (robot and DWA): --params FILE, a YAML file with any of the names of
 ibjps/local/default_params.yaml (--print-params shows them all).
 """
@@ -33,7 +42,12 @@ ibjps/local/default_params.yaml (--print-params shows them all).
 
 def _args(p: argparse.ArgumentParser) -> None:
     p.add_argument("map", nargs="?", help=MAP_HELP + " (default: the paper30 scenario)")
-    p.add_argument("--scenario", help="'paper30' or 'random-SEED' (default: paper30 without MAP, else random)")
+    p.add_argument("--scenario", help="'paper30' or 'FAMILY-SEED', e.g. crowd-7 or random-7 (default: paper30 "
+                                      "without MAP, else --family on MAP)")
+    p.add_argument("--family", default="shuttles", help="scenario family of --suite or of a run on MAP: "
+                                                        "shuttles, wanderers, crowd, corridor, doorway, static "
+                                                        "(default shuttles)")
+    p.add_argument("--irsim", metavar="WORLD.yaml", help="run an IR-SIM world instead (needs ir-sim)")
     p.add_argument("--seed", type=int, default=0, help="seed of the random scenario or of the suite (default 0)")
     p.add_argument("--params", metavar="FILE", help="YAML file of robot and DWA parameters")
     p.add_argument("--print-params", action="store_true", help="print every parameter with its default and exit")
@@ -48,7 +62,7 @@ def _args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--oracle", action="store_true",
                    help="--suite: also ask whether an omniscient holonomic robot could have reached each goal "
                         "in time (a bound: a scenario it cannot solve, nothing can)")
-    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("--json", action="store_true", help="print the result as JSON (--suite: the runs and summary)")
 
 
 @command("simulate", help="drive the robot with the DWA among unknown static and moving obstacles", args=_args,
@@ -59,6 +73,14 @@ def cmd_simulate(args) -> int:
     if args.print_params:
         print(default_params_yaml(), end="")
         return EXIT_OK
+    if args.irsim:
+        from ibjps.integrations.irsim import main_simulate
+
+        return main_simulate(args)
+    from ibjps.sim.scenarios import FAMILIES
+
+    if args.family not in FAMILIES:
+        raise ValueError(f"unknown scenario family {args.family!r}; valid: {', '.join(FAMILIES)}")
     robot, params = load_config(args.params)
     if args.oracle and args.suite is None:
         raise ValueError("--oracle only applies to --suite")
@@ -78,10 +100,12 @@ def _single(args, robot, params) -> int:
     if args.map is None:
         sc = scenario(args.scenario or "paper30", v_max=robot.max_vel_x)
     else:
+        from ibjps.sim.scenarios import OWN_MAP
+
         grid = resolve_map(args.map)
-        name = args.scenario or f"random-{args.seed}"
-        if not name.startswith("random-"):
-            raise ValueError(f"--scenario {name} brings its own map; with MAP use --seed (random scenarios)")
+        name = args.scenario or f"{args.family}-{args.seed}"
+        if name == "paper30" or name.rpartition("-")[0] in OWN_MAP:
+            raise ValueError(f"--scenario {name} brings its own map; with MAP use --family and --seed")
         sc = scenario(name, grid, v_max=robot.max_vel_x)
     world = sc.world()
     res = simulate(world, sc.start_pose, sc.goal_xy, robot=robot, params=params,
@@ -126,18 +150,20 @@ def _suite(args, robot, params) -> int:
             print(f"\r  {done}/{total} runs", end="" if done < total else "\n", file=sys.stderr, flush=True)
 
     rows = run_suite(args.suite, args.seed, workers=args.workers, robot=robot, params=params, progress=progress,
-                     moving=not args.static_only, oracle=args.oracle)
+                     moving=not args.static_only, oracle=args.oracle, family=args.family)
     table = markdown(rows)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    stem = f"suite-{args.suite}-seed{args.seed}" + ("-static" if args.static_only else "")
+    stem = (f"suite-{args.suite}-seed{args.seed}" + ("" if args.family == "shuttles" else f"-{args.family}")
+            + ("-static" if args.static_only else ""))
     (out / f"{stem}.json").write_text(json.dumps({"summary": summarise(rows), "runs": [asdict(r) for r in rows]},
                                                  indent=2) + "\n", encoding="utf-8")
-    flags = (" --static-only" if args.static_only else "") + (" --oracle" if args.oracle else "")
+    flags = ((f" --family {args.family}" if args.family != "shuttles" else "")
+             + (" --static-only" if args.static_only else "") + (" --oracle" if args.oracle else ""))
     (out / f"{stem}.md").write_text(f"# ibjps simulate --suite {args.suite} --seed {args.seed}{flags}\n\n{table}\n",
                                     encoding="utf-8")
     if args.json:
-        print(json.dumps(summarise(rows), indent=2))
+        print(json.dumps({"summary": summarise(rows), "runs": [asdict(r) for r in rows]}, indent=2))
     else:
         print(table)
         print(f"wrote {out / (stem + '.json')} and {out / (stem + '.md')}")

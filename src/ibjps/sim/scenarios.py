@@ -65,6 +65,8 @@ class SimScenario:
     #: the family it was drawn from ("" for paper30), and how many unsolvable draws were thrown away first.
     family: str = ""
     redraws: int = 0
+    #: the omniscient robot's arrival time (default robot), s; None when not computed.
+    oracle_time_s: float | None = None
 
     def world(self) -> World:
         """A fresh world; the laser's noise is seeded with the scenario's seed."""
@@ -572,8 +574,9 @@ def scenario_family(family: str, seed: int, grid: GridMap | None = None, v_max: 
         except ValueError:
             continue  # (no path between the drawn start and goal: draw again)
         sc = dataclasses.replace(sc, name=f"{family}-{seed}", family=family, redraws=attempt)
-        if solvable(sc) is not None:
-            return sc
+        arrival = solvable(sc)
+        if arrival is not None:
+            return dataclasses.replace(sc, oracle_time_s=arrival)
     raise ValueError(f"no solvable {family} scenario in {MAX_DRAWS} draws for seed {seed}")
 
 

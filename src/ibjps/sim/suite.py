@@ -1,4 +1,5 @@
-"""The scenario suite: many seeded random scenarios, our DWA beside a baseline on the same seeds.
+"""The scenario suite: many seeded scenarios of one family (:data:`~ibjps.sim.scenarios.FAMILIES`), our DWA
+beside a baseline on the same seeds.
 
 The baseline is the same DWA without the Path term (gamma = 0, like PythonRobotics' DWA, which scores
 heading, goal and clearance only). A run is a success when it reaches the goal; a collision is split into
@@ -41,6 +42,10 @@ class SuiteRow:
     #: could an omniscient holonomic robot have reached the goal in time (:mod:`ibjps.sim.oracle`)? None =
     #: not computed. False means no planner can succeed on this scenario; True does not promise one can.
     solvable: bool | None = None
+    #: the scenario family, and the omniscient robot's arrival time (s; None when it cannot arrive or was
+    #: not computed), to set the time to goal against.
+    family: str = "shuttles"
+    oracle_time_s: float | None = None
 
 
 def baseline_params(params: DWAParams | None = None) -> DWAParams:
@@ -49,12 +54,14 @@ def baseline_params(params: DWAParams | None = None) -> DWAParams:
 
 
 def run_one(seed: int, controller: str = "ibjps", robot: FourWheelDiffDrive | None = None,
-            params: DWAParams | None = None, moving: bool = True, oracle: bool = False) -> SuiteRow:
-    """Run the random scenario ``seed`` with ``controller`` = "ibjps" (our DWA) or "baseline"; without
+            params: DWAParams | None = None, moving: bool = True, oracle: bool = False,
+            family: str = "shuttles") -> SuiteRow:
+    """Run scenario ``seed`` of ``family`` with ``controller`` = "ibjps" (our DWA) or "baseline"; without
     ``moving`` the scenario's moving obstacles are left out (its static ones stay). ``oracle`` also asks
-    :func:`~ibjps.sim.oracle.earliest_arrival` whether the scenario can be solved at all."""
+    :func:`~ibjps.sim.oracle.earliest_arrival` whether the scenario can be solved at all (the family's
+    scenarios always can with the default robot; asked again for another robot or without ``moving``)."""
     from ibjps.sim.runner import simulate
-    from ibjps.sim.scenarios import random_scenario
+    from ibjps.sim.scenarios import scenario_family, solvable as arrival
 
     params = params or DWAParams()
     if controller == "baseline":
@@ -62,23 +69,24 @@ def run_one(seed: int, controller: str = "ibjps", robot: FourWheelDiffDrive | No
     elif controller != "ibjps":
         raise ValueError(f"controller must be 'ibjps' or 'baseline', got {controller!r}")
     robot = robot or FourWheelDiffDrive()
-    sc = random_scenario(seed, v_max=robot.max_vel_x)
+    sc = scenario_family(family, seed, v_max=robot.max_vel_x)
+    default = FourWheelDiffDrive(), DWAParams()
+    same_robot = (robot.outer_radius_m, robot.max_vel_x, params.xy_goal_tolerance) == \
+        (default[0].outer_radius_m, default[0].max_vel_x, default[1].xy_goal_tolerance)
     if not moving:
-        sc = dataclasses.replace(sc, moving=())
+        sc = dataclasses.replace(sc, moving=(), oracle_time_s=None)
     t0 = time.perf_counter()
     r = simulate(sc.world(), sc.start_pose, sc.goal_xy, robot=robot, params=params, max_time_s=sc.max_time_s)
     wall = round(time.perf_counter() - t0, 3)
-    solvable = None
-    if oracle:
-        from ibjps.sim.oracle import earliest_arrival
-
-        solvable = earliest_arrival(sc.world(), sc.start_pose[:2], sc.goal_xy, radius_m=robot.outer_radius_m,
-                                    v_max=robot.max_vel_x, max_time_s=sc.max_time_s,
-                                    goal_tolerance_m=params.xy_goal_tolerance) is not None
+    t_oracle = sc.oracle_time_s if same_robot else None
+    if oracle and t_oracle is None:
+        t_oracle = arrival(sc, robot, params)
+    solvable = (t_oracle is not None) if oracle else None
     return SuiteRow(controller, seed, sc.grid.name, len(sc.unknown_cells), len(sc.moving), r.outcome,
                     r.collision_with, bool(r.robot_at_fault), r.replans, round(float(r.min_clearance_m), 4),
                     None if r.time_to_goal_s is None else round(float(r.time_to_goal_s), 3),
-                    round(float(r.travelled_m), 3), wall, solvable)
+                    round(float(r.travelled_m), 3), wall, solvable, family,
+                    None if t_oracle is None else round(float(t_oracle), 3))
 
 
 def _run_task(task):
@@ -87,13 +95,17 @@ def _run_task(task):
 
 def run_suite(n: int, seed: int = 0, controllers=("ibjps", "baseline"), workers: int = 1,
               robot: FourWheelDiffDrive | None = None, params: DWAParams | None = None,
-              progress=None, moving: bool = True, oracle: bool = False) -> list[SuiteRow]:
-    """Scenarios ``seed .. seed + n - 1``, each with every controller; ``workers`` > 1 uses processes.
-    ``progress(done, total)`` is called after each run. ``oracle``: see :func:`run_one`."""
+              progress=None, moving: bool = True, oracle: bool = False, family: str = "shuttles") -> list[SuiteRow]:
+    """Scenarios ``seed .. seed + n - 1`` of ``family``, each with every controller; ``workers`` > 1 uses
+    processes. ``progress(done, total)`` is called after each run. ``oracle``: see :func:`run_one`."""
+    from ibjps.sim.scenarios import FAMILIES
+
+    if family not in FAMILIES:
+        raise ValueError(f"unknown scenario family {family!r}; valid: {', '.join(FAMILIES)}")
     if int(n) != n or n < 1:
         raise ValueError(f"the suite needs at least one scenario, got {n!r}")
     # the oracle depends on the scenario, not the controller: asked once per seed, its answer copied below
-    tasks = [(s, c, robot, params, moving, oracle and k == 0) for s in range(seed, seed + int(n))
+    tasks = [(s, c, robot, params, moving, oracle and k == 0, family) for s in range(seed, seed + int(n))
              for k, c in enumerate(controllers)]
     rows = []
     if workers <= 1:
@@ -110,8 +122,8 @@ def run_suite(n: int, seed: int = 0, controllers=("ibjps", "baseline"), workers:
                 if progress:
                     progress(k + 1, len(tasks))
     if oracle:
-        solvable = {r.seed: r.solvable for r in rows if r.solvable is not None}
-        rows = [dataclasses.replace(r, solvable=solvable[r.seed]) for r in rows]
+        asked = {r.seed: (r.solvable, r.oracle_time_s) for r in rows if r.solvable is not None}
+        rows = [dataclasses.replace(r, solvable=asked[r.seed][0], oracle_time_s=asked[r.seed][1]) for r in rows]
     return rows
 
 
@@ -133,6 +145,10 @@ def summarise(rows: list[SuiteRow]) -> dict[str, dict]:
             "aborted": sum(r.outcome == "aborted" for r in rs),
             "mean_time_to_goal_s": float(np.mean([r.time_to_goal_s for r in ok])) if ok else math.nan,
             "mean_replans": float(np.mean([r.replans for r in rs])),
+            # time to goal against the omniscient robot's, over the successes where it is known
+            "mean_time_over_oracle": (float(np.mean([r.time_to_goal_s / r.oracle_time_s for r in ok
+                                                     if r.oracle_time_s]))
+                                      if any(r.oracle_time_s for r in ok) else math.nan),
             "min_clearance_m_of_successes": float(min(r.min_clearance_m for r in ok)) if ok else math.nan,
             "median_min_clearance_m": float(np.median([r.min_clearance_m for r in rs])),
             "mean_wall_s_per_run": float(np.mean([r.wall_s for r in rs])),
@@ -152,7 +168,7 @@ def markdown(rows: list[SuiteRow]) -> str:
     keys = [("runs", "{:d}"), ("success_rate", "{:.1%}"), ("collisions_static", "{:d}"),
             ("collisions_moving_robot_at_fault", "{:d}"), ("collisions_moving_not_at_fault", "{:d}"),
             ("timeouts", "{:d}"), ("aborted", "{:d}"), ("mean_time_to_goal_s", "{:.1f}"),
-            ("mean_replans", "{:.1f}"), ("median_min_clearance_m", "{:.3f}"), ("mean_wall_s_per_run", "{:.1f}")]
+            ("mean_time_over_oracle", "{:.2f}"), ("mean_replans", "{:.1f}"), ("median_min_clearance_m", "{:.3f}"), ("mean_wall_s_per_run", "{:.1f}")]
     if all("solvable_by_oracle" in s[n] for n in names):
         keys += [("solvable_by_oracle", "{:d}"), ("success_rate_of_solvable", "{:.1%}")]
     lines = ["| metric | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]

@@ -51,8 +51,9 @@ AGENT_STEP_S = 0.05
 DEADLOCK_S = 2.0
 #: a reactive agent that got no nearer its goal for this long goes on to the next one, s.
 STUCK_S = 8.0
-#: a goal or waypoint is reached within this distance of the agent's centre, m.
-ARRIVE_M = 0.1
+#: a waypoint agent lands on its points (its last step is shortened), a reactive one gets this near, m.
+ARRIVE_M = 1e-6
+REACTIVE_ARRIVE_M = 0.2
 #: extra gap kept between agents in the hard step check, m (covers the chord of one interpolated step).
 AGENT_GAP_M = 0.02
 #: RVO sampling: directions over the circle, and speeds as fractions of the agent's leg speed.
@@ -359,13 +360,14 @@ class World:
         self._pos = new
         for i, a in enumerate(agents):
             d = math.dist(self._pos[i], a.route[self._target[i]])
+            arrived = d <= (REACTIVE_ARRIVE_M if a.behaviour == REACTIVE else ARRIVE_M)
             if a.behaviour == REACTIVE:
                 if d < self._best[i] - 1e-3:
                     self._best[i], self._since[i] = d, 0.0
                 else:
                     self._since[i] += h
-            if d <= ARRIVE_M or (a.behaviour == REACTIVE and self._since[i] > STUCK_S):
-                self._pause[i] = a.pauses_s[self._leg[i] % len(a.pauses_s)] if d <= ARRIVE_M else 0.0
+            if arrived or (a.behaviour == REACTIVE and self._since[i] > STUCK_S):
+                self._pause[i] = a.pauses_s[self._leg[i] % len(a.pauses_s)] if arrived else 0.0
                 self._next(i, len(a.route))
             elif a.behaviour == WAYPOINTS and self._waited[i] > DEADLOCK_S:
                 self._dir[i] = -self._dir[i]  # back to where it came from: that leg was free

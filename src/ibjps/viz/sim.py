@@ -42,16 +42,28 @@ def _unknown(ax, world, result):
         ax.add_patch(Rectangle((x - 0.5, y - 0.5), 1, 1, facecolor="#8c8c8c", edgecolor="#555555", zorder=2))
 
 
+def _disc(ax, world, centre_xy, radius_m, **kw):
+    from matplotlib.patches import Circle
+
+    c = _to_cells(world, [centre_xy])[0]
+    ax.add_patch(Circle((c[0], c[1]), radius_m / world.known.resolution, **kw))
+
+
 def _moving(ax, world, result, k_time: int | None):
     for m, ob in enumerate(world.moving):
-        a, b = _to_cells(world, [ob.a, ob.b])
-        ax.plot([a[0], b[0]], [a[1], b[1]], ls=":", color="darkgoldenrod", lw=1, zorder=2)
-        ax.annotate("A", a, fontsize=7, color="darkgoldenrod")
-        ax.annotate("B", b, fontsize=7, color="darkgoldenrod")
+        disc = getattr(ob, "shape", "square") == "disc"
+        if disc:  # an agent: its route
+            r = _to_cells(world, ob.route)
+            ax.plot(r[:, 0], r[:, 1], ls=":", color="darkgoldenrod", lw=0.8, zorder=2)
+        else:
+            a, b = _to_cells(world, [ob.a, ob.b])
+            ax.plot([a[0], b[0]], [a[1], b[1]], ls=":", color="darkgoldenrod", lw=1, zorder=2)
+            ax.annotate("A", a, fontsize=7, color="darkgoldenrod")
+            ax.annotate("B", b, fontsize=7, color="darkgoldenrod")
         if k_time is not None and len(result.moving_xy[m]):
             pos = result.moving_xy[m][min(k_time, len(result.moving_xy[m]) - 1)]
-            _square(ax, world, pos, ob.half_size_m, facecolor=style.DYNAMIC_OBSTACLE, edgecolor="darkgoldenrod",
-                    zorder=4)
+            draw = _disc if disc else _square
+            draw(ax, world, pos, ob.size_m, facecolor=style.DYNAMIC_OBSTACLE, edgecolor="darkgoldenrod", zorder=4)
 
 
 def draw_sim_map(world, result, panel: str, ax=None, start=None, goal=None, k_time: int | None = None):
