@@ -325,3 +325,214 @@ def test_a_robot_inside_its_safety_margin_moves_without_closing_in(gap, th, v0):
     assert worst >= max(0.0, gap - MARGIN_SLACK_M) - 1e-6
     # outside the margin nothing changes
     assert DWA.circles_at(*lm.arrays(), lm.tf, (6.0, 2.0 + r + 0.06, th)) is DWA.circles
+
+
+# --- the compiled evaluate against a straightforward reference ---------------------------------------------
+
+SMALL = DWAPlanner(params=DWAParams(vx_samples=7, vth_samples=9, ramp_vx_samples=3, ramp_vth_samples=5,
+                                    sim_steps=12))
+
+
+def _reference_evaluate(planner, lm, pose, V, W, VT, WT, goal, path, moving, evade, circles):
+    """Eq. (8) and the moving-obstacle rules of :func:`~ibjps.local.dwa.evaluate`, top to bottom in plain
+    Python: every trajectory rolled out, every circle tested against every obstacle at every step (no
+    culling), then the exact static test in order of cost (every sample). Returns (cost, gap, valid)."""
+    from ibjps.local.costmap import world_to_grid
+    from ibjps.local.dwa import EVADE_EARLY, EVADE_TOWARDS, _bilinear, brake_free, profile_free
+
+    p, r = planner.params, planner.robot
+    blocked, dist = lm.arrays()
+    tf, res = lm.tf, lm.tf[4]
+    steps, dt = p.sim_steps, p.sim_time / p.sim_steps
+    dv, dw = r.acc_lim_x * dt, r.acc_lim_theta * dt
+    H, Wd = blocked.shape
+    path_s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
+    n = len(V)
+    cost, gap, valid = np.full(n, np.inf), np.zeros(n), np.zeros(n, bool)
+    for i in range(n):
+        x, y, th = pose
+        ok, best, hit_t, meet = True, p.occ_range, math.inf, 0.0
+        dyn_gap = gap_first = gap_early = 1e9
+        for k in range(steps):
+            v = float(np.clip(VT[i], V[i] - dv * k, V[i] + dv * k))
+            w = float(np.clip(WT[i], W[i] - dw * k, W[i] + dw * k))
+            if abs(w) < 1e-9:
+                x, y = x + v * dt * math.cos(th), y + v * dt * math.sin(th)
+            else:
+                th1 = th + w * dt
+                x, y, th = x + v / w * (math.sin(th1) - math.sin(th)), y - v / w * (math.cos(th1) - math.cos(th)), th1
+            for ox, oy, rad in circles:
+                px, py = x + math.cos(th) * ox - math.sin(th) * oy, y + math.sin(th) * ox + math.cos(th) * oy
+                for ax, ay, bx, by, orad, speed in moving[:, k]:
+                    ex, ey = bx - ax, by - ay
+                    L2 = ex * ex + ey * ey
+                    u = min(1.0, max(0.0, ((px - ax) * ex + (py - ay) * ey) / L2)) if L2 > 0 else 0.0
+                    g = math.hypot(px - ax - u * ex, py - ay - u * ey) - (
+                        orad + rad + 0.5 * (abs(v) + abs(w) * math.hypot(ox, oy) + speed) * dt)
+                    dyn_gap = min(dyn_gap, g)
+                    gap_first = min(gap_first, g) if k == 0 else gap_first
+                    gap_early = min(gap_early, g) if k == EVADE_EARLY else gap_early
+                    if g < 0 and hit_t == math.inf:
+                        hit_t = k
+                        dx, dy = ax + u * ex - px, ay + u * ey - py
+                        dn = math.hypot(dx, dy)
+                        meet = abs(v) if dn < 1e-9 else max(0.0, v * (math.cos(th) * dx + math.sin(th) * dy) / dn)
+                        ok = ok and evade
+                gx, gy = world_to_grid(px, py, tf)
+                cx, cy = int(math.floor(gx + 0.5)), int(math.floor(gy + 0.5))
+                if not (0 <= cx < Wd and 0 <= cy < H) or blocked[cy, cx]:
+                    ok = False
+                best = min(best, max(0.0, (_bilinear(dist, gx, gy) - 0.5) * res - rad))
+        if not ok:
+            continue
+        a = math.atan2(goal[1] - y, goal[0] - x) - th
+        heading = abs(math.atan2(math.sin(a), math.cos(a))) / math.pi if math.hypot(goal[0] - x, goal[1] - y) > 1e-6 else 0.0
+        d_path, remaining = math.hypot(goal[0] - x, goal[1] - y), math.hypot(goal[0] - x, goal[1] - y)
+        for j in range(len(path) - 1):
+            (ax, ay), (bx, by) = path[j], path[j + 1]
+            L2 = (bx - ax) ** 2 + (by - ay) ** 2
+            u = min(1.0, max(0.0, ((x - ax) * (bx - ax) + (y - ay) * (by - ay)) / L2)) if L2 > 0 else 0.0
+            d = math.hypot(x - ax - u * (bx - ax), y - ay - u * (by - ay))
+            if d < d_path:
+                d_path, remaining = d, d + path_s[-1] - (path_s[j] + u * (path_s[j + 1] - path_s[j]))
+        wt = planner.weights
+        cost[i] = wt[0] * (wt[1] * heading + wt[2] * remaining / planner.reach + wt[3] * d_path / planner.reach
+                           + wt[4] * (p.occ_range - best) / p.occ_range)
+        if evade:
+            closing = max(0.0, gap_first - gap_early) if steps > EVADE_EARLY else 0.0
+            cost[i] -= 1e3 * (dyn_gap - 0.3 * max(V[i], 0.0) - closing - EVADE_TOWARDS * meet)
+        args = (circles, blocked, dist, tf)
+        free = profile_free(*pose, V[i], W[i], VT[i], WT[i], dv, dw, dt, steps, *args)
+        if free and (VT[i] != V[i] or WT[i] != W[i]):
+            free = brake_free(*pose, V[i], W[i], dv, dw, dt, steps, *args)
+        valid[i], gap[i] = free, best if free else 0.0
+        cost[i] = cost[i] if free else np.inf
+    return cost, gap, valid
+
+
+def _random_scene(seed, planner):
+    """A cluttered 16 x 16 map, a clear start, a twist and 8 moving obstacles: Kalman-like discs moving at
+    0.3-1.5 m/s (a = b, radius growing with time), capsules (a != b), and two that exist only at the last
+    step, one where a sample's trajectory ends and one just past the farthest reach of the fastest."""
+    rng = np.random.default_rng(seed)
+    blocked = rng.random((16, 16)) < 0.15
+    lm = LocalMap(ibjps.GridMap(blocked))
+    for _ in range(200):
+        x, y = rng.uniform(2.0, 14.0, 2)
+        th = float(rng.uniform(-math.pi, math.pi))
+        if _rollout_clear(blocked, (x, y, th), 0.0, 0.0, planner, n=1) > 1e-6:
+            break
+    pose = (float(x), float(y), th)
+    twist = (float(rng.uniform(0.0, 1.5)), float(rng.uniform(-1.5, 1.5)))
+    V, W, VT, WT, _ = planner._all_samples(*twist)
+    t = planner.times()
+    steps = len(t)
+    moving = np.zeros((8, steps, 6))
+    for q in range(5):
+        a = rng.uniform(-math.pi, math.pi)
+        d, speed, head = rng.uniform(0.8, 3.5), rng.uniform(0.3, 1.5), rng.uniform(-math.pi, math.pi)
+        ox, oy = x + d * math.cos(a), y + d * math.sin(a)
+        moving[q, :, 0] = moving[q, :, 2] = ox + speed * math.cos(head) * t
+        moving[q, :, 1] = moving[q, :, 3] = oy + speed * math.sin(head) * t
+        moving[q, :, 4] = rng.uniform(0.2, 0.4) + np.sqrt(0.05**2 + (0.1 * speed * t) ** 2 + 0.02 * t**3 / 3)
+        moving[q, :, 5] = speed
+    ax, ay = x + rng.uniform(-3, 3), y + rng.uniform(-3, 3)
+    moving[5, :, :4] = [ax, ay, ax + rng.uniform(-2, 2), ay + rng.uniform(-2, 2)]
+    moving[5, :, 4] = 0.2 + 0.1 * t
+    moving[5, :, 5] = 1.0
+    # only at the last step: at the end of a random sample's roll-out, and just past the fastest one's end
+    moving[6:, :, 4] = -100.0
+    k = int(rng.integers(len(V)))
+    end = planner.rollout(pose, V[k], W[k], VT[k], WT[k])[-1]
+    moving[6, -1] = [end[0], end[1], end[0], end[1], 0.05, 0.5]
+    f = int(np.argmax(np.maximum(np.abs(V), np.abs(VT))))
+    vmax = max(abs(V[f]), abs(VT[f]))
+    far = (x + math.cos(th) * (vmax * planner.params.sim_time + 0.4), y + math.sin(th) * (vmax * planner.params.sim_time + 0.4))
+    moving[7, -1] = [far[0], far[1], far[0], far[1], 0.4 - 1e-4 - planner.circles[0, 2], 0.0]
+    goal = rng.uniform(1.0, 15.0, 2)
+    return lm, pose, twist, (V, W, VT, WT), goal, np.array([pose[:2], goal]), moving
+
+
+def _kernel(planner, lm, pose, samples, goal, path, moving, evade, check_all=True):
+    from ibjps.local.dwa import evaluate
+
+    p, r = planner.params, planner.robot
+    V, W, VT, WT = samples
+    blocked, dist = lm.arrays()
+    circles = planner.circles_at(blocked, dist, lm.tf, pose)
+    path_s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
+    dt = p.sim_time / p.sim_steps
+    n = len(V)
+    cost, gap, valid = np.empty(n), np.empty(n), np.empty(n, dtype=np.bool_)
+    i = evaluate(*pose, V, W, VT, WT, r.acc_lim_x * dt, r.acc_lim_theta * dt, dt, p.sim_steps, circles, blocked,
+                 dist, lm.tf, goal[0], goal[1], path, path_s, planner.weights, planner.reach, p.occ_range,
+                 np.ascontiguousarray(moving), evade, check_all, cost, gap, valid)
+    return i, cost, gap, valid, circles
+
+
+@pytest.mark.parametrize("evade", [False, True])
+def test_the_culled_kernel_matches_a_straightforward_reference_on_random_scenes(evade):
+    # same validity flags, costs and choice as the reference that tests every obstacle at every step; on
+    # these scenes the obstacles cull, meet mid-way and meet only at the last step
+    met_last = 0
+    for seed in range(30):
+        lm, pose, twist, samples, goal, path, moving = _random_scene(seed, SMALL)
+        i, cost, gap, valid, circles = _kernel(SMALL, lm, pose, samples, goal, path, moving, evade)
+        rc, rg, rv = _reference_evaluate(SMALL, lm, pose, *samples, goal, path, moving, evade, circles)
+        assert np.array_equal(valid, rv), seed
+        assert np.allclose(cost[valid], rc[valid], rtol=0, atol=1e-9) and np.allclose(gap, rg, rtol=0, atol=1e-12)
+        if rv.any():
+            j = int(np.argmin(rc))
+            assert i >= 0 and (i == j or abs(cost[i] - rc[j]) <= 1e-9), seed  # (or a floating-point tie)
+        else:
+            assert i == -1
+        # the last-step obstacles: without them, some sample that met them is kept
+        if not evade:
+            _, _, _, without, _ = _kernel(SMALL, lm, pose, samples, goal, path, moving[:6], evade)
+            met_last += int(np.count_nonzero(without & ~valid))
+    if not evade:
+        assert met_last > 0  # the scenes do exercise a meeting at the last step
+
+
+def test_an_obstacle_met_only_at_the_last_step_rules_out_exactly_those_trajectories():
+    # the classic window (no ramps, so the reach bound is tight): a still obstacle just touching, at the
+    # last step only, the fastest straight trajectory's end -- as far as any trajectory gets; 0.2 mm further
+    # out it touches nothing
+    plain = DWAPlanner(params=DWAParams(ramp_vx_samples=0))
+    lm = LocalMap(ibjps.GridMap(np.zeros((20, 20), bool)))
+    pose, path = (4.0, 10.0, 0.0), np.array([[4.0, 10.0], [16.0, 10.0]])
+    V, W, VT, WT, _ = plain._all_samples(1.0, 0.0)
+    steps, dt = plain.params.sim_steps, plain.params.sim_time / plain.params.sim_steps
+    f = int(np.argmax(np.where(W == 0, V, -1)))
+    end = plain.rollout(pose, V[f], W[f])[-1]
+    touch = 0.1 + plain.circles[0, 2] + 0.5 * V[f] * dt  # obstacle radius + circle + half the relative step
+    for extra, meets in ((-1e-4, True), (1e-4, False)):
+        moving = np.zeros((1, steps, 6))
+        moving[0, :, 4] = -100.0
+        ox = end[0] + touch + extra
+        moving[0, -1] = [ox, end[1], ox, end[1], 0.1, 0.0]
+        i, cost, gap, valid, circles = _kernel(plain, lm, pose, (V, W, VT, WT), (16.0, 10.0), path, moving, False)
+        assert valid[f] != meets
+        rc, rg, rv = _reference_evaluate(plain, lm, pose, V, W, VT, WT, (16.0, 10.0), path, moving, False, circles)
+        assert np.array_equal(valid, rv) and i == int(np.argmin(rc))
+
+
+def test_evading_chooses_what_the_reference_chooses():
+    # an obstacle coming straight at the robot: compute() falls back to evading; its choice is the
+    # reference's best on the same (backing-off) samples
+    lm = LocalMap(ibjps.GridMap(np.zeros((20, 20), bool)))
+    path = np.array([[2.0, 10.0], [18.0, 10.0]])
+    t = SMALL.times()
+    cap = np.zeros((2, len(t), 6))
+    cap[0, :, 0] = cap[0, :, 2] = 3.2
+    cap[0, :, 1] = cap[0, :, 3] = 11.0 - 1.2 * t
+    cap[0, :, 4], cap[0, :, 5] = 0.5 + 0.2 * t, 1.2
+    cap[1, :, 0] = cap[1, :, 2] = 9.0 - 0.5 * t  # far off, only culled
+    cap[1, :, 1] = cap[1, :, 3] = 14.0
+    cap[1, :, 4], cap[1, :, 5] = 0.3, 0.5
+    res = SMALL.compute(lm, (2.0, 10.0, 0.0), (0.9, 0.0), (18.0, 10.0), path, moving=cap)
+    assert res.status == "evade"
+    samples = (res.samples_v, res.samples_w, res.samples_vt, res.samples_wt)
+    rc, _, rv = _reference_evaluate(SMALL, lm, (2.0, 10.0, 0.0), *samples, (18.0, 10.0), path, cap, True,
+                                    SMALL.circles)
+    assert rv[res.chosen] and res.cost[res.chosen] == pytest.approx(rc[rv].min(), abs=1e-9)
