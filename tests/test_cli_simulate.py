@@ -75,3 +75,18 @@ def test_the_oracle_column_says_which_scenarios_could_be_solved(tmp_path, capsys
     s = doc["summary"]["ibjps"]
     assert s["solvable_by_oracle"] == 1 and s["success_rate_of_solvable"] == s["success_rate"]
     assert "--oracle" in (tmp_path / "suite-1-seed22.md").read_text()
+
+
+def test_family_scenarios_and_their_errors(tmp_path, capsys, monkeypatch):
+    _err(capsys, ["simulate", "--suite", "1", "--family", "nope", "--out", tmp_path], "unknown scenario family")
+    _err(capsys, ["simulate", "complex30", "--scenario", "crowd-3", "--out", tmp_path], "own map")
+    # --irsim hands the namespace to the integration, imported only then
+    import sys
+    import types
+
+    seen = {}
+    fake = types.ModuleType("ibjps.integrations.irsim")
+    fake.main_simulate = lambda args: seen.setdefault("world", args.irsim) and 0
+    monkeypatch.setitem(sys.modules, "ibjps.integrations.irsim", fake)
+    code, _, _ = run(capsys, "simulate", "--irsim", "w.yaml", "--out", tmp_path)
+    assert code == 0 and seen["world"] == "w.yaml"

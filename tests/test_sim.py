@@ -1,6 +1,5 @@
 """Simulation: the laser, the judge, and whole runs (empty map, paper30, replanning, edge cases)."""
 
-import dataclasses
 import math
 
 import numpy as np
@@ -21,14 +20,16 @@ def empty_world(n=20, res=1.0):
 def test_laser_ranges_match_geometry():
     b = np.zeros((10, 10), bool)
     b[:, 8] = True  # a wall: cells x = 8 span world x in [8, 9]
-    w = World(ibjps.GridMap(b), laser=Laser(beams=4, range_m=20.0))
+    w = World(ibjps.GridMap(b), laser=Laser.exact(beams=4, range_m=20.0))
     origin, end, hit = w.scan((2.5, 5.5, 0.0), 0.0)
-    # beam 0 east hits the wall at x = 8; beam 1 north and beam 3 south reach the map edge; beam 2 west too
+    # beam 0 east hits the wall's face at x = 8; beam 1 north and beam 3 south reach the map edge; beam 2 west too
     assert hit.all()
-    assert end[0] == pytest.approx((8.001, 5.5), abs=2e-3)
-    assert end[1, 1] == pytest.approx(10.0, abs=2e-3) and end[3, 1] == pytest.approx(0.0, abs=2e-3)
-    # the reported point lies inside the cell it hit
-    assert w.known.world_to_cell(*end[0]) == (8, 4)
+    assert end[0] == pytest.approx((8.0, 5.5), abs=1e-9)
+    assert end[1, 1] == pytest.approx(10.0, abs=1e-9) and end[3, 1] == pytest.approx(0.0, abs=1e-9)
+    # the default laser is noisy but close: within 5 sigma of the range noise (and a missed return is at
+    # max range with no hit)
+    _, end, hit = World(ibjps.GridMap(b), laser=Laser(beams=4, range_m=20.0)).scan((2.5, 5.5, 0.0), 0.0)
+    assert (hit[0] and abs(end[0, 0] - 8.0) < 0.1) or (not hit[0] and end[0, 0] == pytest.approx(22.5))
 
 
 def test_laser_sees_moving_obstacles_where_they_are():
@@ -36,9 +37,9 @@ def test_laser_sees_moving_obstacles_where_they_are():
     assert ob.position(0.0) == (6.0, 5.0) and ob.position(2.0) == pytest.approx((6.0, 7.0))
     assert ob.position(5.0) == pytest.approx((6.0, 8.0))  # on its way back after turning at B
     assert ob.velocity(5.0) == pytest.approx((0.0, -1.0))
-    w = World(ibjps.GridMap(np.zeros((12, 12), bool)), moving=(ob,), laser=Laser(beams=1, range_m=20.0))
+    w = World(ibjps.GridMap(np.zeros((12, 12), bool)), moving=(ob,), laser=Laser.exact(beams=1, range_m=20.0))
     _, end, hit = w.scan((2.0, 5.0, 0.0), 0.0)
-    assert hit[0] and end[0, 0] == pytest.approx(5.5, abs=2e-3)
+    assert hit[0] and end[0, 0] == pytest.approx(5.5, abs=1e-9)
     gap, kind = w.clearance((4.75, 5.0, 0.0), FourWheelDiffDrive().collision_circles(), 0.0)
     assert kind == "moving" and gap == pytest.approx(5.5 - 4.75 - 0.25)
 
@@ -140,10 +141,16 @@ def test_moving_obstacles_of_random_scenarios_never_pass_through_each_other():
     assert pairs >= 100  # most scenarios have two or three moving obstacles: the check ran
 
 
-def test_simresult_is_frozen_and_summary_is_json_safe():
+def test_a_run_repeats_exactly_and_its_summary_is_json_safe():
     import json
 
-    r = simulate(empty_world(8), (1.5, 1.5, 0.0), (6.5, 6.5))
-    with pytest.raises(dataclasses.FrozenInstanceError):
-        r.outcome = "x"
-    json.dumps(r.summary())
+    # the laser's noise is seeded by the world: the same world twice drives the same way, another seed not
+    b = np.zeros((12, 12), bool)
+    b[3:9, 6] = True
+    runs = [simulate(World(ibjps.GridMap(b), seed=s), (1.5, 6.5, 0.0), (10.5, 6.5)) for s in (4, 4)]
+    assert runs[0].outcome == "reached"
+    assert np.array_equal(runs[0].x, runs[1].x) and np.array_equal(runs[0].v, runs[1].v)
+    scans = [World(ibjps.GridMap(b), seed=s).scan((1.5, 6.5, 0.0), 0.0)[1] for s in (4, 4, 5)]
+    assert np.array_equal(scans[0], scans[1]) and not np.array_equal(scans[0], scans[2])
+    doc = json.loads(json.dumps(runs[0].summary()))
+    assert doc["outcome"] == "reached" and doc["time_to_goal_s"] == pytest.approx(runs[0].time_to_goal_s, abs=1e-3)
