@@ -72,9 +72,12 @@ def test_scan_marks_hits_and_clears_what_beams_cross():
     assert lm.sensed[cell[1], cell[0]] == 1 and lm.sensed.sum() == 1
     mid = grid.world_to_cell(5.0, 5.5)
     assert lm.free_t[mid[1], mid[0]] == 1.0          # seen free on the way
-    # the obstacle moved away: a beam now passes through its cell and clears it
+    # a beam without a return clears nothing: it may be a missing return from the obstacle itself
     lm.update_scan(origin, np.array([[9.6, 5.5]]), [False], t=2.0)
-    assert lm.sensed.sum() == 0
+    assert lm.sensed.sum() == 1
+    # the obstacle moved away: a beam now passes through its cell to a hit beyond and clears it
+    lm.update_scan(origin, np.array([[9.6, 5.5]]), [True], t=3.0)
+    assert lm.sensed[cell[1], cell[0]] == 0
     # a static map cell is never marked as sensed (it is blocked anyway)
     lm2 = LocalMap(ibjps.GridMap(np.eye(10, dtype=bool)))
     wall = lm2.grid.cell_to_world(1, 1)

@@ -515,9 +515,7 @@ def _drive(env, robot_obj, nav, path, seed, start, goal_xy, max_time_s, split, b
     min_gap = clearance(robot_obj.geometry)
     travelled, steps, t = 0.0, 0, 0.0
     scan = scan_to_points(env.get_lidar_scan(), pose, offset)
-    local_map = getattr(nav, "local_map", None)
-    if local_map is not None:  # what is in view at the start counts for the first plan, as in our simulator
-        local_map.update_scan(*scan, t=t)
+    nav.observe(scan, t=t)  # what is in view at the start counts for the first plan, as in our simulator
     if not nav.set_goal(goal_xy, pose, t=t):
         outcome, reason = ABORTED, nav.reason
     while outcome == TIMEOUT and t < max_time_s - 1e-9:

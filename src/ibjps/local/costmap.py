@@ -208,7 +208,8 @@ def _raytrace(sensed, static_blocked, gx0, gy0, gxs, gys, hits, mxs, mys, mark, 
     A beam that hit something clears only the cells it left at least ``margin`` (grid units) before its end:
     the measured range is the surface's give or take the sensor's noise, so the cell of a surface that lies
     on a cell border may be reached or not by a noisy beam, and must not be cleared by the short ones. A
-    beam that reached its full range without a return clears everything up to its end. Clearing all beams
+    beam without a return clears nothing: a missing return (a dark or glancing surface) reads like max
+    range, and would clear the obstacle it missed (costmap_2d's ``inf_is_valid: false``). Clearing all beams
     before marking any (as costmap_2d's obstacle layer does) keeps a cell that this scan saw as an obstacle:
     a neighbouring beam that grazes its corner would otherwise clear it again. ``free_t[y, x]`` records when
     a beam last crossed the middle of the cell (seen free at time ``now``)."""
@@ -220,8 +221,10 @@ def _raytrace(sensed, static_blocked, gx0, gy0, gxs, gys, hits, mxs, mys, mark, 
         length = math.hypot(dx, dy)
         if length <= 0.0:
             continue
+        if not hits[i]:
+            continue  # no return: nothing was measured (a missing return reads like max range), nothing cleared
         # beam parameter (0 at the origin, 1 at the end) up to which a cell must have been left to be cleared
-        t_clear = 1.0 - margin / length if hits[i] else 1.0 + 1e-9
+        t_clear = 1.0 - margin / length
         ix, iy, sx, sy, tdx, tdy, tx, ty = dda_start(ax, ay, dx, dy)
         while True:
             t_exit = min(tx, ty)
@@ -237,12 +240,6 @@ def _raytrace(sensed, static_blocked, gx0, gy0, gxs, gys, hits, mxs, mys, mark, 
             if t_exit >= 1.0:
                 break
             ix, iy, tx, ty = dda_step(ix, iy, sx, sy, tdx, tdy, tx, ty)
-        if not hits[i]:  # the beam reached its full range inside this cell: nothing there either
-            ex = int(math.floor(bx + 0.5))
-            ey = int(math.floor(by + 0.5))
-            if 0 <= ex < W and 0 <= ey < H and sensed[ey, ex]:
-                sensed[ey, ex] = 0
-                changed += 1
     for i in range(gxs.shape[0]):
         if mark[i]:
             ex = int(math.floor(mxs[i] + 0.5))
@@ -347,9 +344,10 @@ class LocalMap:
         out[ok] = vals * self.grid.resolution
         return out
 
-    def forget_within(self, centres_xy, radii_m) -> None:
+    def forget_within(self, centres_xy, radii_m, seen_free_only: bool = False) -> None:
         """Forget the sensed cells whose squares come within ``radii_m[k]`` of ``centres_xy[k]`` (cells a
-        tracked moving obstacle marked before it was known to move)."""
+        tracked moving obstacle marked before it was known to move); with ``seen_free_only`` only those a
+        beam once saw free (:attr:`free_t`): something moved into them."""
         c = np.asarray(centres_xy, dtype=np.float64).reshape(-1, 2)
         if len(c) == 0:
             return
@@ -366,6 +364,8 @@ class LocalMap:
                 continue
             yy, xx = np.mgrid[y0:y1 + 1, x0:x1 + 1]
             near = np.hypot(np.maximum(np.abs(xx - gx) - 0.5, 0), np.maximum(np.abs(yy - gy) - 0.5, 0)) <= rk
+            if seen_free_only:
+                near &= np.isfinite(self.free_t[y0:y1 + 1, x0:x1 + 1])
             sub = self.sensed[y0:y1 + 1, x0:x1 + 1]
             if np.any(sub[near]):
                 sub[near] = 0

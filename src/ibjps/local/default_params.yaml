@@ -101,13 +101,14 @@ planner_patience: 5.0
 # least time between two replans triggered by a blocked path, s (a moving obstacle crossing the path would
 # otherwise trigger one per control step).
 replan_min_interval: 1.0
-# how long the robot makes no progress waiting for moving obstacles before it plans around the lines they were
-# seen shuttling along (when there is a way round), s; 0 = never.
-moving_wait_timeout: 8.0
-# ... but not before the obstacles of the learnt lanes near it have had this many round trips (there and back at
-# their typical speed) to leave it a gap: a gap comes once per round trip, and a slow shuttle's is longer than
-# the timeout; 0 = the timeout alone. (2 cost runs at fast shuttles; see the docs.)
-moving_wait_round_trips: 1.0
+# how long moving obstacles hold the robot up before it weighs waiting against going round them
+# (``ibjps.local.waiting``), s; then again every ``replan_min_interval``. 0 = always wait.
+moving_wait_timeout: 3.0
+# how far ahead the wait is predicted: the robot waits only for a way that opens, by the moving obstacles'
+# constant-velocity prediction, within this time, s.
+wait_horizon_s: 10.0
+# a way round keeps off where the moving obstacles are predicted to be over this time, s.
+detour_horizon_s: 3.0
 # how far ahead along the global path a newly sensed obstacle triggers a replan, metres; 0 = all of it.
 replan_check_distance: 0.0
 # global planner for the first plan and every replan (any of ``ibjps.algorithm_names()``).
@@ -119,6 +120,12 @@ back_off_distance: 0.3
 # sensed obstacles farther than this from the robot are forgotten by the clearing recovery, metres (move_base
 # ``conservative_reset_dist``).
 conservative_reset_dist: 3.0
+# a laser hit lies on a surface give or take this (about 4 standard deviations of the range noise), metres: the
+# cell marked is this far behind the hit, and a beam clears only the cells it left this far before its end.
+scan_surface_tolerance_m: 0.08
+# a hit this close to a cell of the known map is that map, never a new obstacle or a track, metres (the range
+# noise plus how far the map's cells may lie off the true surface).
+scan_known_match_m: 0.1
 # laser hits closer than this are one cluster (single linkage), metres.
 track_cluster_link_m: 0.3
 # ... and never closer than this many beam spacings (range x angular resolution) at the hits' range, so a body
@@ -156,6 +163,9 @@ track_moving_sigma: 2.0
 # a moving track stays moving this long after its speed last was confidently above the threshold, s (a person
 # who stops in a doorway is still a person).
 track_moving_hold_s: 4.0
+# ... and the navigator takes a track for moving only once, in some scan, at least this share of its hits fell
+# in cells the laser saw empty before (free-space evidence: something came into them).
+track_free_evidence_share: 0.5
 # a track's body radius is the largest cluster radius over this last stretch of time, s.
 track_radius_window_s: 5.0
 # added to that body radius for the track's radius, metres.

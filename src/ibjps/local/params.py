@@ -94,13 +94,14 @@ class DWAParams:
     #: least time between two replans triggered by a blocked path, s (a moving obstacle crossing the path
     #: would otherwise trigger one per control step).
     replan_min_interval: float = 1.0
-    #: how long the robot makes no progress waiting for moving obstacles before it plans around the lines
-    #: they were seen shuttling along (when there is a way round), s; 0 = never.
-    moving_wait_timeout: float = 8.0
-    #: ... but not before the obstacles of the learnt lanes near it have had this many round trips (there and
-    #: back at their typical speed) to leave it a gap: a gap comes once per round trip, and a slow shuttle's
-    #: is longer than the timeout; 0 = the timeout alone. (2 cost runs at fast shuttles; see the docs.)
-    moving_wait_round_trips: float = 1.0
+    #: how long moving obstacles hold the robot up before it weighs waiting against going round them
+    #: (``ibjps.local.waiting``), s; then again every ``replan_min_interval``. 0 = always wait.
+    moving_wait_timeout: float = 3.0
+    #: how far ahead the wait is predicted: the robot waits only for a way that opens, by the moving
+    #: obstacles' constant-velocity prediction, within this time, s.
+    wait_horizon_s: float = 10.0
+    #: a way round keeps off where the moving obstacles are predicted to be over this time, s.
+    detour_horizon_s: float = 3.0
     #: how far ahead along the global path a newly sensed obstacle triggers a replan, metres; 0 = all of it.
     replan_check_distance: float = 0.0
     #: global planner for the first plan and every replan (any of ``ibjps.algorithm_names()``).
@@ -112,6 +113,15 @@ class DWAParams:
     #: sensed obstacles farther than this from the robot are forgotten by the clearing recovery, metres
     #: (move_base ``conservative_reset_dist``).
     conservative_reset_dist: float = 3.0
+
+    # --- the laser (ibjps.local.costmap, ibjps.local.navigator) ---
+    #: a laser hit lies on a surface give or take this (about 4 standard deviations of the range noise),
+    #: metres: the cell marked is this far behind the hit, and a beam clears only the cells it left this far
+    #: before its end.
+    scan_surface_tolerance_m: float = 0.08
+    #: a hit this close to a cell of the known map is that map, never a new obstacle or a track, metres (the
+    #: range noise plus how far the map's cells may lie off the true surface).
+    scan_known_match_m: float = 0.1
 
     # --- tracker and predictor of moving obstacles (ibjps.local.tracker, ibjps.local.predictor) ---
     #: laser hits closer than this are one cluster (single linkage), metres.
@@ -151,6 +161,9 @@ class DWAParams:
     #: a moving track stays moving this long after its speed last was confidently above the threshold, s
     #: (a person who stops in a doorway is still a person).
     track_moving_hold_s: float = 4.0
+    #: ... and the navigator takes a track for moving only once, in some scan, at least this share of its hits
+    #: fell in cells the laser saw empty before (free-space evidence: something came into them).
+    track_free_evidence_share: float = 0.5
     #: a track's body radius is the largest cluster radius over this last stretch of time, s.
     track_radius_window_s: float = 5.0
     #: added to that body radius for the track's radius, metres.
@@ -185,7 +198,8 @@ class DWAParams:
                 raise ValueError(f"DWA parameter {name} must be 0 (no ramp samples) or at least 2, got 1")
         for name in ("heading_weight", "goal_weight", "path_weight", "occdist_weight", "tau", "lookahead",
                      "planner_patience", "replan_min_interval", "replan_check_distance", "max_recoveries",
-                     "moving_wait_timeout", "moving_wait_round_trips",
+                     "moving_wait_timeout", "wait_horizon_s", "detour_horizon_s", "scan_surface_tolerance_m",
+                     "scan_known_match_m", "track_free_evidence_share",
                      "rotate_to_path_angle", "safety_margin", "moving_uncertainty", "ramp_vx_samples",
                      "ramp_vth_samples",
                      "conservative_reset_dist", "occluded_obstacle_vel", "occluded_obstacle_radius",

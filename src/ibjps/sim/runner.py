@@ -3,8 +3,8 @@
 The loop runs at the controller frequency: scan, let the navigator decide, apply the command to the robot
 (within its limits), let the world move its agents on over the control period (:meth:`World.advance`, told
 where the robot is and how it moves, so reactive agents can avoid it), and integrate the robot's pose in
-sub-steps of at most 2 cm, checking for collision at each (obstacles interpolated between agent steps). A run ends when the goal is reached, the robot touches an obstacle, the navigator gives
-up, or time runs out.
+sub-steps of at most 2 cm, checking for collision at each (obstacles interpolated between agent steps). A
+run ends when the goal is reached, the robot touches an obstacle, the navigator gives up, or time runs out.
 """
 
 from __future__ import annotations
@@ -115,7 +115,7 @@ def simulate(world: World, start_pose, goal_xy, *, robot: FourWheelDiffDrive | N
     outcome, reason, hit_kind, fault, t_goal = TIMEOUT, f"not at the goal after {max_time_s:g} s", "", False, None
     travelled = 0.0
     t = 0.0
-    nav.local_map.update_scan(*world.scan(pose, t))
+    nav.observe(world.scan(pose, t), t=t)
     if not nav.set_goal(goal_xy, pose, goal_yaw, t=t):
         outcome, reason = ABORTED, nav.reason
     replan_times = []
