@@ -386,7 +386,8 @@ def _reference_evaluate(planner, lm, pose, V, W, VT, WT, goal, path, moving, eva
         if not ok:
             continue
         a = math.atan2(goal[1] - y, goal[0] - x) - th
-        heading = abs(math.atan2(math.sin(a), math.cos(a))) / math.pi if math.hypot(goal[0] - x, goal[1] - y) > 1e-6 else 0.0
+        near = math.hypot(goal[0] - x, goal[1] - y) <= 1e-6
+        heading = 0.0 if near else abs(math.atan2(math.sin(a), math.cos(a))) / math.pi
         d_path, remaining = math.hypot(goal[0] - x, goal[1] - y), math.hypot(goal[0] - x, goal[1] - y)
         for j in range(len(path) - 1):
             (ax, ay), (bx, by) = path[j], path[j + 1]
@@ -447,7 +448,8 @@ def _random_scene(seed, planner):
     moving[6, -1] = [end[0], end[1], end[0], end[1], 0.05, 0.5]
     f = int(np.argmax(np.maximum(np.abs(V), np.abs(VT))))
     vmax = max(abs(V[f]), abs(VT[f]))
-    far = (x + math.cos(th) * (vmax * planner.params.sim_time + 0.4), y + math.sin(th) * (vmax * planner.params.sim_time + 0.4))
+    reach = vmax * planner.params.sim_time + 0.4
+    far = (x + math.cos(th) * reach, y + math.sin(th) * reach)
     moving[7, -1] = [far[0], far[1], far[0], far[1], 0.4 - 1e-4 - planner.circles[0, 2], 0.0]
     goal = rng.uniform(1.0, 15.0, 2)
     return lm, pose, twist, (V, W, VT, WT), goal, np.array([pose[:2], goal]), moving

@@ -8,8 +8,7 @@ import pytest
 
 from ibjps import maps
 from ibjps.local import FourWheelDiffDrive
-from ibjps.sim.scenarios import (AGENT_KEEP_AWAY_M, FAMILIES, OWN_MAP, random_scenario, scenario,
-                                 scenario_family)
+from ibjps.sim.scenarios import AGENT_KEEP_AWAY_M, FAMILIES, OWN_MAP, random_scenario, scenario, scenario_family
 from ibjps.sim.world import REACTIVE, WAYPOINTS, Agent, MovingObstacle
 
 ROBOT = FourWheelDiffDrive()

@@ -77,7 +77,7 @@ def earliest_arrival(world, start_xy, goal_xy, *, radius_m: float, v_max: float,
         free = static_free.copy()
         where = motion.positions(t)
         centres = world.truth.to_grid(where) if len(where) else where
-        for (shape, size), (mx, my), (cu, cv) in zip(shapes, where, centres):
+        for (shape, size), (mx, my), (cu, cv) in zip(shapes, where, centres, strict=True):
             # only the sample points within reach of the obstacle (a window of the grid: rotation keeps
             # distances, so a window in grid axes holds every point near enough in the world)
             k = int(math.ceil((size * math.sqrt(2) + r_eff) / cell)) + 2

@@ -472,7 +472,8 @@ def _doorway(rng, seed, grid, v_max) -> SimScenario:
 
     def side_point(left, r):
         for _try in range(100):
-            x = float(rng.uniform(WALL_M + 1.0, wall_x - 1.5)) if left else float(rng.uniform(wall_x + 1.5, WALL_M + W - 1.0))
+            lo, hi = (WALL_M + 1.0, wall_x - 1.5) if left else (wall_x + 1.5, WALL_M + W - 1.0)
+            x = float(rng.uniform(lo, hi))
             p = (x, float(rng.uniform(WALL_M + 1.0, WALL_M + H - 1.0)))
             if truth.clearance([p], cap_m=2.0)[0] >= r + ROUTE_MARGIN_M:
                 return p
@@ -488,7 +489,7 @@ def _doorway(rng, seed, grid, v_max) -> SimScenario:
             route = [side_point(True, r), (wall_x - DOOR_APPROACH_M, yd), (wall_x, yd),
                      (wall_x + DOOR_APPROACH_M, yd), side_point(False, r)]
             if route[0] is None or route[-1] is None or \
-                    not all(_segment_clear(truth, p, q, r) for p, q in zip(route, route[1:])):
+                    not all(_segment_clear(truth, p, q, r) for p, q in zip(route, route[1:], strict=False)):
                 continue
             if rng.random() < 0.5:
                 route.reverse()

@@ -61,7 +61,8 @@ def run_one(seed: int, controller: str = "ibjps", robot: FourWheelDiffDrive | No
     :func:`~ibjps.sim.oracle.earliest_arrival` whether the scenario can be solved at all (the family's
     scenarios always can with the default robot; asked again for another robot or without ``moving``)."""
     from ibjps.sim.runner import simulate
-    from ibjps.sim.scenarios import scenario_family, solvable as arrival
+    from ibjps.sim.scenarios import scenario_family
+    from ibjps.sim.scenarios import solvable as arrival
 
     params = params or DWAParams()
     if controller == "baseline":
@@ -168,7 +169,8 @@ def markdown(rows: list[SuiteRow]) -> str:
     keys = [("runs", "{:d}"), ("success_rate", "{:.1%}"), ("collisions_static", "{:d}"),
             ("collisions_moving_robot_at_fault", "{:d}"), ("collisions_moving_not_at_fault", "{:d}"),
             ("timeouts", "{:d}"), ("aborted", "{:d}"), ("mean_time_to_goal_s", "{:.1f}"),
-            ("mean_time_over_oracle", "{:.2f}"), ("mean_replans", "{:.1f}"), ("median_min_clearance_m", "{:.3f}"), ("mean_wall_s_per_run", "{:.1f}")]
+            ("mean_time_over_oracle", "{:.2f}"), ("mean_replans", "{:.1f}"), ("median_min_clearance_m", "{:.3f}"),
+            ("mean_wall_s_per_run", "{:.1f}")]
     if all("solvable_by_oracle" in s[n] for n in names):
         keys += [("solvable_by_oracle", "{:d}"), ("success_rate_of_solvable", "{:.1%}")]
     lines = ["| metric | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]

@@ -345,7 +345,7 @@ class World:
             pref = d / dist * min(speed, dist / h) if dist > 0 else np.zeros(2)
             want[i] = pref if a.behaviour == WAYPOINTS else self._rvo(i, pref, speed, robot)
         new = self._pos.copy()
-        for i, a in enumerate(agents):
+        for i in range(len(agents)):
             moved = False
             for f in (1.0, 0.5):
                 q = self._pos[i] + f * h * want[i]
@@ -464,7 +464,7 @@ class World:
         _cast_static(self.truth.blocked, float(g0[0]), float(g0[1]), gdx, gdy, rmax / res, dist, cell)
         dist *= res
         centre = np.stack(self.known.cell_to_world(cell[:, 0], cell[:, 1]), axis=1)  # of what each beam hit
-        for ob, (ox, oy) in zip(self.moving, self.positions(t)):
+        for ob, (ox, oy) in zip(self.moving, self.positions(t), strict=True):
             cast = _ray_disc if ob.shape == "disc" else _ray_square
             dm = cast(x, y, c, s, ox, oy, ob.size_m)
             nearer = dm < dist
@@ -497,7 +497,7 @@ class World:
         it is ("static" for the map and the unknown cells, "moving" for a moving obstacle of any shape)."""
         pts, rads = self._circle_centres(pose, circles)
         best, kind = float(np.min(self.truth.clearance(pts, cap_m=50.0) - rads)), "static"
-        for ob, centre in zip(self.moving, self.positions(t)):
+        for ob, centre in zip(self.moving, self.positions(t), strict=True):
             g = float(np.min(_gap(pts, ob.shape, centre, ob.size_m) - rads))
             if g < best:
                 best, kind = g, "moving"
@@ -510,7 +510,7 @@ class World:
             return None
         pts, rads = self._circle_centres(pose, circles)
         best = None
-        for k, (ob, centre) in enumerate(zip(self.moving, self.positions(t))):
+        for k, (ob, centre) in enumerate(zip(self.moving, self.positions(t), strict=True)):
             g = _gap(pts, ob.shape, centre, ob.size_m) - rads
             j = int(np.argmin(g))
             if best is None or g[j] < best[1]:
