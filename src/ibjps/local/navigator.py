@@ -9,7 +9,7 @@ with one job and a name from the literature:
 part                       job                                                         module
 =========================  ==========================================================  =====================
 local map                  known map + sensed static obstacles (marking, ray clearing)  :mod:`.costmap`
-tracker                    clusters -> Hungarian assignment -> constant-velocity KF     :mod:`.tracker`
+tracker                    clusters -> Hungarian assignment -> IMM of two CV Kalman     :mod:`.tracker`
 predictor                  tracks -> positions and growing radii over the horizon       :mod:`.predictor`
 global path provider       I-BJPS on the local map, inflated, pruned, smoothed          :mod:`.global_path`
 local goal                 farthest visible path point within the lookahead            :mod:`.path_follow`

@@ -46,9 +46,9 @@ class DWAParams:
     #: gamma of Eq. (8): weight of Path, the distance from the trajectory end to the global path, normalised
     #: by the reach ``max_vel_x * sim_time``. 0 gives the classic DWA without a path term.
     path_weight: float = 0.6
-    #: sigma of Eq. (8): weight of Occ, ``(occ_range - c) / (occ_range - r)`` for the trajectory's smallest
-    #: clearance c (0 when c >= occ_range, 1 at contact); trajectories with c below the robot radius are
-    #: discarded, never scored.
+    #: sigma of Eq. (8): weight of Occ, ``(occ_range - min(c, occ_range)) / occ_range`` for the trajectory's
+    #: smallest gap c between the robot's collision circles (radius plus safety margin) and an obstacle (0 when
+    #: c >= occ_range, 1 at contact); trajectories that would touch are discarded, never scored.
     occdist_weight: float = 0.1
     #: tau of Eq. (8), the overall scale of G; it does not change which trajectory is chosen.
     tau: float = 1.0
@@ -65,7 +65,8 @@ class DWAParams:
     #: speed an obstacle hidden from the laser (round a corner) is assumed to come into view at, m/s: the
     #: robot drives no faster than lets it stop before such an obstacle reaches it (the blind-corner limit
     #: of ``ibjps.local.occlusion``); 0 = no limit (the default: on the suite's cluttered maps the limit cost
-    #: more runs in timeouts than it saved from collisions, see docs/local-planning.md). 1.5 is the cautious
+    #: more runs in timeouts than it saved from collisions, measured with the earlier navigator, see
+    #: docs/changelog.md). 1.5 is the cautious
     #: setting for a robot among people.
     occluded_obstacle_vel: float = 0.0
     #: radius assumed for such an obstacle, metres.
@@ -89,7 +90,8 @@ class DWAParams:
     oscillation_distance: float = 0.3
     #: how long "no valid trajectory" is tolerated before recovering, s (move_base ``controller_patience``).
     controller_patience: float = 2.0
-    #: how long a failing global replan is retried before giving up, s (move_base ``planner_patience``).
+    #: how long a failing global replan is retried before a recovery behaviour starts, s (move_base
+    #: ``planner_patience``).
     planner_patience: float = 5.0
     #: least time between two replans triggered by a blocked path, s (a moving obstacle crossing the path
     #: would otherwise trigger one per control step).
