@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 from fractions import Fraction as F
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -161,6 +162,78 @@ def test_property_never_touches_obstacles(seed, algorithm, max_fraction, max_cut
     check_case(grid, s, g, algorithm, radius_cells=radius_cells, max_fraction=max_fraction,
                max_cut_m=max_cut_m * grid.resolution, shrink_steps=shrink_steps,
                points_per_curve=points_per_curve)
+
+
+#: a valid I-BJPS path on this map raised "the smoothed polyline touches a blocked cell" at 0.05 m/cell: the
+#: cut is capped in metres, so at a fine resolution a curve spans many cells and the chords between its
+#: output samples cut the inner corner the continuous curve clears (copied from
+#: ../shared/data/regressions so the test runs without the shared folder)
+REGRESSION_MAP = Path(__file__).parent / "data" / "smooth-touch-res0.05.map"
+
+
+@pytest.mark.parametrize("res", [0.05, 1.0])
+def test_regression_fine_resolution_chords(res):
+    grid = GridMap(ibjps.load_map(REGRESSION_MAP).blocked, resolution=res)
+    r = ibjps.plan(grid, (0, 31), (34, 3), algorithm="ibjps")
+    assert r.found
+    assert r.waypoints.tolist() == [[0, 31], [7, 31], [5, 12], [7, 3], [18, 4], [34, 3]]
+    sp = ibjps.smooth(r, grid)
+    assert_free(grid.blocked, sp)
+    assert_properties(grid, r.waypoints, sp)
+    assert sp.corners_smoothed == 4 and sp.corners_kept == 0
+
+
+@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 2**32 - 1), res=st.floats(0.01, 2.0),
+       ox=st.floats(-100, 100), oy=st.floats(-100, 100), yaw=st.floats(-math.pi, math.pi),
+       radius_cells=st.sampled_from([0.0, 0.0, 1.0]))
+def test_property_any_resolution_and_origin(seed, res, ox, oy, yaw, radius_cells):
+    """Default options (the cut capped at 2 m whatever the resolution) on maps placed anywhere, rotated
+    too: smoothing a valid path never raises and never touches a blocked cell, and the world points are
+    the cell points placed by the map's origin."""
+    rng = np.random.default_rng(seed)
+    w, h = int(rng.integers(8, 40)), int(rng.integers(8, 40))
+    blocked = rng.random((h, w)) < rng.uniform(0.05, 0.35)
+    free = np.argwhere(~blocked)
+    if len(free) < 2:
+        return
+    grid = GridMap(blocked, resolution=res, origin=(ox, oy, yaw))
+    i, j = rng.choice(len(free), 2, replace=False)
+    (sy, sx), (gy, gx) = free[i], free[j]
+    check_case(grid, (int(sx), int(sy)), (int(gx), int(gy)), "ibjps", radius_cells=radius_cells)
+    r = ibjps.plan(grid, (int(sx), int(sy)), (int(gx), int(gy)), algorithm="ibjps")
+    if r.found:
+        sp = smooth(r, grid)
+        wx, wy = grid.cell_to_world(sp.cells_xy[:, 0], sp.cells_xy[:, 1])
+        assert np.allclose(sp.points, np.column_stack([wx, wy]), rtol=0, atol=1e-9 * max(1.0, abs(ox), abs(oy)))
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 2**32 - 1), res=st.floats(0.01, 2.0), yaw=st.floats(-math.pi, math.pi),
+       points_per_curve=st.integers(3, 31))
+def test_property_obstacles_in_the_bend(seed, res, yaw, points_per_curve):
+    """One corner with blocked cells scattered around it (none touching the two legs, so the path is
+    valid). The shrink loop then often accepts a curve that only just clears an obstacle inside the bend,
+    which is where the chords between output samples can touch what the continuous curve clears; the
+    pre-fix code raised on about 1 in 20 of these at fine resolutions."""
+    rng = np.random.default_rng(seed)
+    n = 48
+    wps = rng.integers(0, n, (3, 2))
+    if np.array_equal(wps[0], wps[1]) or np.array_equal(wps[1], wps[2]):
+        return
+    blocked = np.zeros((n, n), dtype=bool)
+    spread = rng.uniform(1, 10)
+    for x, y in wps[1] + np.round(rng.normal(0, spread, (int(rng.integers(1, 40)), 2))).astype(int):
+        if not (0 <= x < n and 0 <= y < n):
+            continue
+        one = np.zeros_like(blocked)
+        one[y, x] = True
+        if not any(float_segment_touches_blocked(one, a, b) for a, b in ((wps[0], wps[1]), (wps[1], wps[2]))):
+            blocked[y, x] = True
+    grid = GridMap(blocked, resolution=res, origin=(3.0, -7.0, yaw))
+    sp = smooth(wps, grid, points_per_curve=points_per_curve)
+    assert_free(blocked, sp)
+    assert_properties(grid, wps, sp)
 
 
 @pytest.mark.parametrize("name", ["complex30", "complex50", "complex80"])

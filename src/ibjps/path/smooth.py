@@ -11,8 +11,10 @@ length; each piece is again a quadratic Bezier and lies inside the triangle of i
 points, and every triangle is tested exactly (separating axes, with a tiny tolerance that only makes the
 test stricter) against the closed squares of the blocked cells and of everything off the map. So the
 *continuous* curve, and every chord between its samples, is free. The straight parts are tested the same
-way (a segment is a degenerate triangle), and the final output polyline is tested once more. A curve that
-does not fit is shrunk (``L`` halved, up to ``shrink_steps`` times); if none fits the corner stays sharp.
+way (a segment is a degenerate triangle). The output joins ``points_per_curve`` samples of each curve by
+chords, which cut across the inside of the bend; so a curve is accepted only when those chords are free as
+well, and the final output polyline is tested once more. A curve that does not fit is shrunk (``L``
+halved, up to ``shrink_steps`` times); if none fits the corner stays sharp.
 See ``docs/smoothing.md``.
 """
 
@@ -101,8 +103,9 @@ def _bezier(a, p, c, t):
     return (1 - t) ** 2 * a + 2 * t * (1 - t) * p + t**2 * c
 
 
-def _curve_free(blocked, a, p, c) -> bool:
-    """Exact test of the continuous quadratic Bezier (a, p, c) in cell coordinates (module docstring)."""
+def _curve_free(blocked, a, p, c, n_out) -> bool:
+    """Exact test of the continuous quadratic Bezier (a, p, c) in cell coordinates (module docstring), and
+    of the ``n_out - 1`` chords between its output samples."""
     polygon = float(np.hypot(*(p - a)) + np.hypot(*(c - p)))
     n = max(1, math.ceil(polygon / _CHECK_SPACING))
     ts = np.linspace(0.0, 1.0, n + 1)
@@ -112,8 +115,13 @@ def _curve_free(blocked, a, p, c) -> bool:
     # control point of the piece [t0, t1]: B(t0) + (t1 - t0)/2 * B'(t0)
     d0 = 2 * (1 - t0)[:, None] * (p - a) + 2 * t0[:, None] * (c - p)
     q = b0 + 0.5 * (t1 - t0)[:, None] * d0
-    tris = np.ascontiguousarray(np.stack([b0, q, b1], axis=1))
-    return _tris_blocked(blocked, tris, _EPS) < 0
+    tris = np.stack([b0, q, b1], axis=1)
+    # The chords between the output samples lie on the inner side of the arc, outside the triangles above.
+    # Their sagitta grows with the curve's size in cells, and the cut is capped in metres (max_cut_m), so on
+    # a fine grid a curve is many cells long and a chord can touch an inner corner that the arc clears.
+    # The samples are computed exactly as smooth() emits them (B(0) = A and B(1) = C bit for bit).
+    chords = _segments_as_tris(_bezier(a, p, c, np.linspace(0.0, 1.0, n_out)))
+    return _tris_blocked(blocked, np.ascontiguousarray(np.concatenate([tris, chords])), _EPS) < 0
 
 
 @dataclass(frozen=True, eq=False)
@@ -260,7 +268,7 @@ def smooth(path_or_result, grid, *, max_fraction: float = 0.5, max_cut_m: float 
         cut = min(max_fraction * seg_len[i - 1], max_fraction * seg_len[i], max_cut)
         chosen = None
         for _ in range(int(shrink_steps) + 1):
-            if _curve_free(blocked, p1 - cut * u, p1, p1 + cut * v):
+            if _curve_free(blocked, p1 - cut * u, p1, p1 + cut * v, int(points_per_curve)):
                 chosen = (p1 - cut * u, p1, p1 + cut * v)
                 break
             cut /= 2
