@@ -2,13 +2,15 @@
 
 ``load_bag(path, topic="/map")`` reads ROS 1 bags (``.bag``) and ROS 2 bags (a directory with
 ``metadata.yaml``, or a bare ``.db3`` / ``.mcap`` storage file). No ROS install is needed; ``rosbags`` is
-the optional ``ros`` extra (``pip install 'ibjps[ros]'``). ``ibjps.load_map`` dispatches here.
+the optional ``ros`` extra (``pip install 'ibjps[ros]'``). This module registers :func:`load_bag` with
+``ibjps.load_map`` (the grid layer does not import the ros layer; ``ibjps/__init__`` imports this module).
 """
 
 from __future__ import annotations
 
 from ibjps.errors import MapFormatError
 from ibjps.grid.formats import _common
+from ibjps.grid.formats.dispatch import register_loader
 from ibjps.grid.gridmap import GridMap
 from ibjps.ros.occupancy import grid_from_msg
 
@@ -116,3 +118,10 @@ def load_bag(path, *, topic: str | None = None, index: int = -1, unknown: str = 
                              max_cells=max_cells, name=path.stem if name is None else name)
     except ValueError as exc:
         raise MapFormatError(path, f"malformed OccupancyGrid on {topic!r} (message at {stamp} ns): {exc}") from None
+
+
+def _is_bag_directory(path) -> bool:
+    return (path / "metadata.yaml").is_file()
+
+
+register_loader(BAG_SUFFIXES, load_bag, directory=_is_bag_directory)

@@ -19,6 +19,7 @@ from pathlib import Path
 
 from ibjps.errors import MapFormatError
 from ibjps.grid.formats import _common
+from ibjps.grid.formats.dispatch import load_map
 from ibjps.grid.gridmap import GridMap
 
 SUPPORTED_VERSIONS = ("1", "1.0")
@@ -166,6 +167,4 @@ def map_for_scenarios(scenarios, **options) -> GridMap:
     beside it."""
     if not isinstance(scenarios, ScenarioSet):
         scenarios = load_scenarios(scenarios)
-    from ibjps.grid.formats import load_map
-
     return load_map(scenarios.map_path(), **options)
