@@ -13,9 +13,9 @@ from ibjps.grid.formats import load_map, save_map
 from ibjps.grid.formats.scenarios import Scenario, load_scenarios
 from ibjps.path.smooth import SmoothPath, smooth
 from ibjps.planner import Planner, plan
+from ibjps.result import PlanResult
 from ibjps.ros import bag as _bag  # noqa: F401  (registers the bag loader with load_map; no rosbags import)
 from ibjps.search.presets import algorithm_names
-from ibjps.search.result import PlanResult
 
 __all__ = [
     "__version__",

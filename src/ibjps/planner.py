@@ -14,10 +14,10 @@ from ibjps.grid.gridmap import GridMap
 from ibjps.path.los import padded_passable
 from ibjps.path.metrics import length_and_turns
 from ibjps.path.prune import prune_padded
+from ibjps.result import PlanResult
 from ibjps.search import engine
 from ibjps.search.bitscan import build_bitsets, build_stop_bitsets
 from ibjps.search.presets import SearchConfig, resolve
-from ibjps.search.result import PlanResult
 from ibjps.search.state import (
     C_EXPANDED,
     C_GENERATED,

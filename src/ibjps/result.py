@@ -1,4 +1,8 @@
-"""The result of one global planning query."""
+"""The result of one global planning query (:class:`PlanResult`, built by :mod:`ibjps.planner`).
+
+It sits beside the planner, above ``search`` and ``path``: it reports the search's counters and the
+path's measures (length, dense cells, the waypoints before pruning), so it needs both layers.
+"""
 
 from __future__ import annotations
 
