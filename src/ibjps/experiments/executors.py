@@ -1,6 +1,6 @@
 """Where the benchmark's chunks run: this process, local processes, or a Dask distributed cluster.
 
-All three run the same function (:func:`ibjps.experiments.bench.run_chunk`) on the same chunks, so they
+All three run the same function (:func:`ibjps.experiments.bench_chunks.run_chunk`) on the same chunks, so they
 return the same rows (timings aside). Each worker process keeps one Planner per map it has seen, and is warmed
 (kernels loaded from numba's disk cache, or compiled) before it gets work. Big chunks are handed out first.
 """
@@ -12,7 +12,7 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 
 from ibjps.experiments._deps import require
-from ibjps.experiments.bench import Chunk, ChunkResult, run_chunk, warm_process
+from ibjps.experiments.bench_chunks import Chunk, ChunkResult, run_chunk, warm_process
 
 
 def describe(workers: int = 0, scheduler: str | None = None) -> str:
