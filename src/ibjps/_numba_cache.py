@@ -3,8 +3,9 @@
 numba's ``cache=True`` checks only the source file of the cached function itself, so a change in a kernel it
 calls from another module (state.py -> engine.py, say) would leave a stale, incompatible machine-code cache
 (wrong results or a crash). The cache directory is therefore keyed by the content of every module of the
-package that defines kernels: any edit of one, or an upgrade, starts a fresh cache. Older caches are removed
-once unused for an hour (not at once: another process, of the previous version, may still be writing there).
+package that defines kernels or mentions ``njit`` (so also the compile-flag helper :mod:`ibjps.search.nrt`):
+any edit of one, or an upgrade, starts a fresh cache. Older caches are removed once unused for an hour
+(not at once: another process, of the previous version, may still be writing there).
 A user's own ``NUMBA_CACHE_DIR`` wins.
 Must run before any ``@njit(cache=True)`` function is defined, so ``ibjps/__init__.py`` imports it first.
 """
@@ -33,7 +34,7 @@ def configure() -> None:
     h = hashlib.sha1()
     for f in sorted(pkg.rglob("*.py")):
         data = f.read_bytes()
-        if b"@njit" in data:
+        if b"njit" in data:  # the kernels' modules, and ibjps.search.nrt whose flags some are compiled with
             h.update(str(f.relative_to(pkg)).encode() + b"\0" + data)
     base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "ibjps"
     target = base / f"numba-{h.hexdigest()[:16]}"

@@ -23,6 +23,7 @@ from numba import njit
 from ibjps.search.heuristics import distance
 from ibjps.search.jumps import expand_jumps
 from ibjps.search.neighbours import expand_neighbours
+from ibjps.search.nrt import njit_no_nrt
 from ibjps.search.state import (
     C_EXPANDED,
     C_MEET_CELL,
@@ -57,10 +58,9 @@ def _expand(S, M, Wp, policy, d, slot, ix, iy, tx, ty, corner_cut, bidir, hk, wm
     return expand_neighbours(S, M, Wp, d, slot, ix, iy, tx, ty, corner_cut, bidir, hk, wmode, wconst, d_sg)
 
 
-# The search allocates nothing, so it is compiled without numba's reference counting: with it, every array
-# taken from ``S`` inside the inlined helpers costs an atomic incref/decref pair, which made an expansion about
-# 7x slower (measured: 760 vs 107 ns per A* expansion on maze512-1-0).
-@njit(cache=True, _nrt=False)
+# The search allocates nothing, so it is compiled without numba's reference counting (7x faster per
+# expansion; see ibjps.search.nrt).
+@njit_no_nrt(cache=True)
 def search(S, M, Wp, start, goal, policy, bidir, meet_first, corner_cut, hk, wmode, wconst):
     """Run one query between padded indices ``start`` and ``goal`` (both free, distinct).
 
@@ -167,7 +167,7 @@ def extract_path(S, Wp):
     return out[:n].copy()
 
 
-@njit(cache=True, _nrt=False)
+@njit_no_nrt(cache=True)
 def count_jump_points(S):
     """Distinct cells that entered an open list of either direction in the last query."""
     cnt, cells, pcell = S[S_CNT], S[S_CELLS], S[S_PCELL]

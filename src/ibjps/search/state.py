@@ -32,6 +32,7 @@ import numpy as np
 from numba import njit
 
 from ibjps.search.heuristics import weighted
+from ibjps.search.nrt import njit_no_nrt
 
 SQRT2 = np.sqrt(2.0)
 #: Costs closer than this count as equal (path costs are sums of 1 and sqrt(2)).
@@ -109,7 +110,7 @@ def state_nbytes(S) -> tuple[int, int]:
 
 
 # ----------------------------------------------------------------------------- query lifecycle
-@njit(cache=True, _nrt=False)
+@njit_no_nrt(cache=True)
 def begin_query(S):
     """Start a new query: O(1) except when the stamp counter wraps."""
     cnt = S[S_CNT]
