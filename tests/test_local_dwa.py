@@ -401,7 +401,8 @@ def _reference_evaluate(planner, lm, pose, V, W, VT, WT, goal, path, moving, eva
                            + wt[4] * (p.occ_range - best) / p.occ_range)
         if evade:
             closing = max(0.0, gap_first - gap_early) if steps > EVADE_EARLY else 0.0
-            cost[i] -= 1e3 * (dyn_gap - 0.3 * max(V[i], 0.0) - closing - EVADE_TOWARDS * meet)
+            ttc = min((hit_t + 1) * dt, steps * dt)  # the first meeting's time (the horizon without one)
+            cost[i] -= 1e3 * (dyn_gap + wt[5] * ttc - 0.3 * max(V[i], 0.0) - closing - EVADE_TOWARDS * meet)
         args = (circles, blocked, dist, tf)
         free = profile_free(*pose, V[i], W[i], VT[i], WT[i], dv, dw, dt, steps, *args)
         if free and (VT[i] != V[i] or WT[i] != W[i]):

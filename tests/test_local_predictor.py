@@ -31,8 +31,12 @@ def test_centres_are_exact_for_a_noise_free_constant_velocity_track():
     assert out.shape == (1, 50, 6)
     np.testing.assert_allclose(out[0, :, 0], 1.0 + 0.8 * times, atol=1e-12)
     np.testing.assert_allclose(out[0, :, 1], 2.0 - 0.6 * times, atol=1e-12)
-    np.testing.assert_array_equal(out[0, :, 0], out[0, :, 2])
-    np.testing.assert_array_equal(out[0, :, 1], out[0, :, 3])
+    # the capsule reaches back to where it would be coming back at predict_reversal times its speed
+    np.testing.assert_allclose(out[0, :, 2], 1.0 - 0.8 * p.predict_reversal * times, atol=1e-12)
+    np.testing.assert_allclose(out[0, :, 3], 2.0 + 0.6 * p.predict_reversal * times, atol=1e-12)
+    # without reversal it may still stop: the capsule reaches back to where it is now
+    still = ConstantVelocityPredictor(replace(p, predict_reversal=0.0)).predict([track(cov=np.zeros((4, 4)))], times)
+    np.testing.assert_allclose(still[0, :, 2:4], np.tile([1.0, 2.0], (50, 1)), atol=1e-12)
     # no uncertainty: only the turning allowance, moving_uncertainty * speed * t
     np.testing.assert_allclose(out[0, :, 4], 0.3 + p.moving_uncertainty * 1.0 * times, atol=1e-9)
     np.testing.assert_allclose(out[0, :, 5], 1.0 + p.moving_uncertainty, atol=1e-9)

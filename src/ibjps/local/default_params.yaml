@@ -59,6 +59,9 @@ path_weight: 0.6
 occdist_weight: 0.1
 # tau of Eq. (8), the overall scale of G; it does not change which trajectory is chosen.
 tau: 1.0
+# when every trajectory meets a predicted moving obstacle (evading), each second by which a trajectory puts off
+# its first predicted meeting (time to collision) is worth this many metres of predicted gap, m/s.
+evade_ttc_weight: 1.0
 # clearance beyond which an obstacle no longer costs anything (the Occ term), metres.
 occ_range: 0.5
 # turning allowance of a predicted moving obstacle, as a fraction of its speed per second of prediction: its
@@ -174,5 +177,10 @@ track_radius_margin_m: 0.05
 # the predicted radius grows by this many standard deviations of the predicted position, whose covariance the
 # constant-velocity model propagates.
 predict_sigma: 2.0
+# a moving obstacle may stop or turn back at any moment: its speed along its line of motion is taken to be
+# anywhere from its tracked speed down to minus this fraction of it, so its predicted capsule runs from the
+# constant-velocity position back to where it would be coming back (0 = it may stop; 1 = it may turn back at
+# once, at full speed).
+predict_reversal: 0.5
 # the predicted radius grows by at most this much (covariance and turning allowance), metres.
 predict_max_growth_m: 1.0

@@ -391,7 +391,11 @@ def evaluate(x0, y0, th0, vs, ws, vts, wts, dv, dw, dt, steps, circles, blocked,
             # and do not close in on one over the next steps (the prediction is surest there): a metre of
             # gap lost by then costs a metre of the smallest gap
             closing = max(0.0, gap_first - gap_early) if steps > EVADE_EARLY else 0.0
-            cost[i] -= 1e3 * (dyn_gap - 0.3 * max(vs[i], 0.0) - closing - EVADE_TOWARDS * meet_towards)
+            # and above all put the first predicted meeting off as long as possible (time to collision, as
+            # velocity-obstacle methods rank unavoidable meetings), weights[5] metres of gap per second
+            ttc = min(dyn_hit, steps * dt)
+            cost[i] -= 1e3 * (dyn_gap + weights[5] * ttc - 0.3 * max(vs[i], 0.0) - closing
+                              - EVADE_TOWARDS * meet_towards)
     order = np.argsort(cost)
     chosen = -1
     for r in range(n):
@@ -461,7 +465,8 @@ class DWAPlanner:
         circles[:, 2] += self.params.safety_margin
         self.circles = np.ascontiguousarray(circles)
         p = self.params
-        self.weights = np.array([p.tau, p.heading_weight, p.goal_weight, p.path_weight, p.occdist_weight])
+        self.weights = np.array([p.tau, p.heading_weight, p.goal_weight, p.path_weight, p.occdist_weight,
+                                 p.evade_ttc_weight])
         self.reach = self.robot.max_vel_x * p.sim_time
 
     def circles_at(self, blocked: np.ndarray, dist_lb: np.ndarray, tf, pose) -> np.ndarray:

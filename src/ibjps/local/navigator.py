@@ -263,8 +263,7 @@ class Navigator:
         evidence -- in some scan, at least ``track_free_evidence_share`` of the track's hits fell in cells the
         laser saw empty before. A static box whose measured centre slides as the robot's view of it changes
         passes the first test now and then, never the second (only a grazed corner's hits fall beside it)."""
-        alive = {tr.id for tr in self.tracker.tracks()}
-        self._dynamic_ids &= alive
+        self._dynamic_ids &= {tr.id for tr in self.tracker.tracks()}
         return [tr for tr in self.tracker.moving_tracks() if tr.id in self._dynamic_ids]
 
     def _on_map(self, xy: np.ndarray) -> np.ndarray:
@@ -444,8 +443,11 @@ class Navigator:
         turn = abs(err) / r.max_vel_theta + r.max_vel_theta / r.acc_lim_theta
         times = np.linspace(self.params.control_period, turn + self.params.control_period, 12)
         pred = self.predictor.predict(self.moving, times, now=self.t)
-        centre = 0.5 * (pred[:, :, 0:2] + pred[:, :, 2:4])
-        d = np.hypot(centre[:, :, 0] - pose[0], centre[:, :, 1] - pose[1])
+        # distance from the robot to each predicted capsule (segment a-b) at each time
+        a, e = pred[:, :, 0:2], pred[:, :, 2:4] - pred[:, :, 0:2]
+        rel = np.array(pose[:2]) - a
+        u = np.clip(np.sum(rel * e, axis=2) / np.maximum(np.sum(e * e, axis=2), 1e-12), 0.0, 1.0)
+        d = np.hypot(rel[:, :, 0] - u * e[:, :, 0], rel[:, :, 1] - u * e[:, :, 1])
         return bool(np.all(d >= pred[:, :, 4] + r.outer_radius_m + self.params.safety_margin))
 
     def _held(self, pose, velocity, res: DWAResult, predicted, local_goal, seg) -> bool:
@@ -498,6 +500,7 @@ class Navigator:
         radius (no growth: an expected time is weighed, not a safety test)."""
         out = constant_velocity_capsules(self.moving, times, self.params, now=self.t)
         if len(out):
+            out[:, :, 2:4] = out[:, :, 0:2]  # the mean: going on at its velocity
             out[:, :, 4] = np.array([tr.radius for tr in self.moving])[:, None]
         return out
 

@@ -52,6 +52,9 @@ class DWAParams:
     occdist_weight: float = 0.1
     #: tau of Eq. (8), the overall scale of G; it does not change which trajectory is chosen.
     tau: float = 1.0
+    #: when every trajectory meets a predicted moving obstacle (evading), each second by which a trajectory
+    #: puts off its first predicted meeting (time to collision) is worth this many metres of predicted gap, m/s.
+    evade_ttc_weight: float = 1.0
     #: clearance beyond which an obstacle no longer costs anything (the Occ term), metres.
     occ_range: float = 0.5
     #: turning allowance of a predicted moving obstacle, as a fraction of its speed per second of prediction:
@@ -173,6 +176,11 @@ class DWAParams:
     #: the predicted radius grows by this many standard deviations of the predicted position, whose
     #: covariance the constant-velocity model propagates.
     predict_sigma: float = 2.0
+    #: a moving obstacle may stop or turn back at any moment: its speed along its line of motion is taken to be
+    #: anywhere from its tracked speed down to minus this fraction of it, so its predicted capsule runs from the
+    #: constant-velocity position back to where it would be coming back (0 = it may stop; 1 = it may turn
+    #: back at once, at full speed).
+    predict_reversal: float = 0.5
     #: the predicted radius grows by at most this much (covariance and turning allowance), metres.
     predict_max_growth_m: float = 1.0
 
@@ -201,7 +209,8 @@ class DWAParams:
         for name in ("heading_weight", "goal_weight", "path_weight", "occdist_weight", "tau", "lookahead",
                      "planner_patience", "replan_min_interval", "replan_check_distance", "max_recoveries",
                      "moving_wait_timeout", "wait_horizon_s", "detour_horizon_s", "scan_surface_tolerance_m",
-                     "scan_known_match_m", "track_free_evidence_share",
+                     "scan_known_match_m", "track_free_evidence_share", "predict_reversal",
+                     "evade_ttc_weight",
                      "rotate_to_path_angle", "safety_margin", "moving_uncertainty", "ramp_vx_samples",
                      "ramp_vth_samples",
                      "conservative_reset_dist", "occluded_obstacle_vel", "occluded_obstacle_radius",

@@ -5,7 +5,10 @@ rows ``[ax, ay, bx, by, radius, speed]``: at ``times[k]`` seconds ahead the obst
 the segment a-b, and none of its points moves faster than ``speed`` (the DWA's test between two steps
 relies on it). Other motion models (along a corridor, social forces ...) are other predictors.
 
-:class:`ConstantVelocityPredictor`: the centre goes on at the track's velocity, so a = b. The radius grows
+:class:`ConstantVelocityPredictor`: the centre goes on at the track's velocity (end a of the capsule), but
+the obstacle may stop or turn back at any moment: its speed along its line is anywhere in
+``[-predict_reversal * v, v]``, so end b is where it would be coming back (a real obstacle's turning back is
+what constant velocity gets most wrong, and nothing says when it comes). The radius grows
 with the time ahead ``t`` for two reasons: the position's uncertainty, ``predict_sigma`` standard
 deviations of the position covariance that the same constant-velocity model propagates (the largest
 eigenvalue of the position block of ``F P F^T + Q(t)``), and the turning allowance ``moving_uncertainty *
@@ -48,8 +51,12 @@ def constant_velocity_capsules(tracks: Sequence[Track], times, params: DWAParams
         cx = tr.x + tr.vx * ahead
         cy = tr.y + tr.vy * ahead
         growth = _growth(tr, ahead, params)
-        out[k, :, 0] = out[k, :, 2] = cx
-        out[k, :, 1] = out[k, :, 3] = cy
+        out[k, :, 0], out[k, :, 1] = cx, cy
+        # it may stop or turn back: the capsule reaches back along its line of motion to where it would be
+        # coming back at predict_reversal times its speed
+        back = params.predict_reversal * ahead
+        out[k, :, 2] = tr.x - tr.vx * back
+        out[k, :, 3] = tr.y - tr.vy * back
         out[k, :, 4] = tr.radius + growth
         out[k, :, 5] = tr.speed + _adjacent_rate(growth, ahead)
     return out
