@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 
@@ -11,6 +12,7 @@ import pytest
 import ibjps
 from clihelp import assert_user_error, run
 from ibjps import cli, maps
+from ibjps.cli._core import Command
 
 
 def test_version(capsys):
@@ -19,15 +21,56 @@ def test_version(capsys):
     assert out.strip() == f"ibjps {ibjps.__version__}"
 
 
-@pytest.mark.parametrize("cmd", [[], *([name] for name in cli.COMMANDS)])
-def test_help_on_every_command(capsys, cmd):
-    code, out, _ = run(capsys, *cmd, "--help")
+#: every subcommand in the order of ``ibjps --help`` (the import order in ibjps/cli/__init__.py): a
+#: registration module dropped from that list, or a command renamed, shows here
+COMMANDS = ["info", "convert", "maps", "demo", "paper", "plan", "simulate", "bench", "ros"]
+
+
+def test_every_command_registered_in_help_order(capsys):
+    assert list(cli.COMMANDS) == COMMANDS
+    code, out, _ = run(capsys, "--help")
+    assert code == 0 and out.startswith("usage: ibjps")
+    listed = [line.split()[0] for line in out.splitlines() if re.match(r"^    \S", line)]
+    assert listed == COMMANDS
+
+
+@pytest.mark.parametrize("name", COMMANDS)
+def test_help_of_each_command_is_its_own(capsys, name):
+    code, out, _ = run(capsys, name, "--help")
     assert code == 0
-    assert out.startswith("usage: ibjps")
+    assert out.startswith(f"usage: ibjps {name}")
+    cmd = cli.COMMANDS[name]
+    assert " ".join((cmd.description or cmd.help).split()) in " ".join(out.split())
 
 
-def test_base_commands_registered():
-    assert {"info", "convert", "maps", "demo"} <= set(cli.COMMANDS)
+def test_main_runs_the_command_and_reports_only_user_errors(capsys, monkeypatch):
+    """main() returns the command's exit code (None = 0), turns a user error into one line and exit 2, and
+    lets a bug (or any error under --traceback) through with its traceback."""
+    def probe(args):
+        if args.what == "value":
+            raise ValueError("bad\nvalue")
+        if args.what == "bug":
+            raise RuntimeError("a bug")
+        return None if args.what == "none" else 7
+
+    monkeypatch.setitem(cli.COMMANDS, "probe",
+                        Command("probe", "probe", lambda p: p.add_argument("what"), probe))
+    assert run(capsys, "probe", "none")[0] == 0
+    assert run(capsys, "probe", "seven")[0] == 7
+    code, _, err = run(capsys, "probe", "value")
+    assert_user_error(code, err, "bad value")
+    with pytest.raises(RuntimeError, match="a bug"):
+        cli.main(["probe", "bug"])
+    with pytest.raises(ValueError, match="bad"):
+        cli.main(["--traceback", "probe", "value"])
+    code, _, err = run(capsys, "probe")  # a missing argument is a usage error naming the subcommand
+    assert_user_error(code, err, "ibjps probe --help")
+
+
+def test_a_name_cannot_be_registered_twice():
+    with pytest.raises(RuntimeError, match="twice"):
+        cli.command("info", help="again")(lambda args: 0)
+    assert cli.COMMANDS["info"].help != "again"
 
 
 def test_no_command_is_a_usage_error(capsys):

@@ -74,17 +74,35 @@ def test_weighted_and_pruned_paths_are_valid(q):
                     assert not segment_touches_blocked(blocked, a, b), (alg, a, b)
 
 
-def test_first_meeting_rule_is_not_optimal_but_valid():
-    """The paper's "stop at the first overlap" gives a valid path; on open maps it is usually optimal too,
-    so only validity and the optimal-mode equality are asserted here."""
-    rng = np.random.default_rng(7)
+@pytest.mark.parametrize("seed", [11, 13, 14, 15])
+def test_first_meeting_rule_is_valid_and_optimal_mode_is_optimal(seed):
+    """The paper's "stop at the first overlap" gives a valid path, never shorter than the optimum, and does
+    not claim optimality; the optimal stopping rule gives the optimum. The seeds are 60 x 60 maps (30 %
+    blocked) on which the corner-to-corner query is reachable (asserted: an unreachable query would check
+    nothing)."""
+    rng = np.random.default_rng(seed)
     blocked = rng.random((60, 60)) < 0.3
     blocked[0, 0] = blocked[59, 59] = False
     planner = Planner(GridMap(blocked))
     exp = optimal_lengths(blocked, (0, 0))[59, 59]
+    assert np.isfinite(exp), f"seed {seed}: the query is unreachable, pick another seed"
     first = planner.plan((0, 0), (59, 59), "bjps", meet="first")
     opt = planner.plan((0, 0), (59, 59), "bjps")
-    if np.isfinite(exp):
-        assert opt.length == pytest.approx(exp)
-        assert first.length >= exp - 1e-9
-        assert not first.guaranteed_optimal
+    assert opt.found and opt.guaranteed_optimal
+    assert opt.length == pytest.approx(exp, abs=1e-9)
+    assert first.found and not first.guaranteed_optimal
+    assert check_grid_path(blocked, first.waypoints, (0, 0), (59, 59)) == pytest.approx(first.length)
+    assert first.length >= exp - 1e-9
+
+
+def test_first_meeting_rule_can_miss_the_optimum():
+    """On these two maps the first meeting is strictly longer than the optimum: the two rules really
+    differ (``meet="first"`` is not silently the optimal rule)."""
+    longer = []
+    for seed in (11, 15):
+        rng = np.random.default_rng(seed)
+        blocked = rng.random((60, 60)) < 0.3
+        blocked[0, 0] = blocked[59, 59] = False
+        first = Planner(GridMap(blocked)).plan((0, 0), (59, 59), "bjps", meet="first")
+        longer.append(first.length - optimal_lengths(blocked, (0, 0))[59, 59])
+    assert min(longer) > 1.0, longer
