@@ -180,7 +180,7 @@ class DWAParams:
     #: anywhere from its tracked speed down to minus this fraction of it, so its predicted capsule runs from the
     #: constant-velocity position back to where it would be coming back (0 = it may stop; 1 = it may turn
     #: back at once, at full speed).
-    predict_reversal: float = 0.5
+    predict_reversal: float = 0.0
     #: the predicted radius grows by at most this much (covariance and turning allowance), metres.
     predict_max_growth_m: float = 1.0
 

@@ -27,6 +27,8 @@ import math
 
 import numpy as np
 
+from ibjps.local.costmap import LocalMap
+
 
 def wait_time(path_ahead: np.ndarray, predicted: np.ndarray, times: np.ndarray, keep_m: float,
               speed: float) -> float:
@@ -59,8 +61,6 @@ def wait_time(path_ahead: np.ndarray, predicted: np.ndarray, times: np.ndarray, 
 def swept_cells(grid, predicted: np.ndarray, extra_m: float = 0.0) -> np.ndarray:
     """(H, W) bool: the cells whose squares come within each obstacle's predicted radius (plus ``extra_m``)
     of its predicted positions, at any of the predicted times."""
-    from ibjps.local.costmap import LocalMap
-
     lm = LocalMap(grid)
     mask = np.zeros(grid.shape, dtype=bool)
     if len(predicted) == 0:
