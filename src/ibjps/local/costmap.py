@@ -1,7 +1,9 @@
 """The robot's local map: the known static map plus the obstacles its laser has sensed, and exact clearance.
 
-Cells sensed as hit are marked; cells a beam passes through are cleared (costmap_2d's raytrace clearing), so
-a moving obstacle leaves no trail. Clearance is the exact Euclidean distance from a point to the nearest
+Cells sensed as hit are marked; cells a beam with a return passes through are cleared (costmap_2d's raytrace
+clearing), so a moving obstacle leaves no trail where the laser sees something behind it. A hit lies on a
+surface give or take the range noise (:meth:`LocalMap.update_scan`): the cell marked is the one that far
+behind it, and the cells within that band before it are not cleared. Clearance is the exact Euclidean distance from a point to the nearest
 blocked cell *square* (cells outside the map count as blocked): a centre-distance transform gives a lower
 bound that skips the exact search for points far from everything.
 

@@ -238,7 +238,7 @@ def evaluate(x0, y0, th0, vs, ws, vts, wts, dv, dw, dt, steps, circles, blocked,
     after the chosen one keep ``valid = True`` untested). ``weights`` = (tau, alpha, beta, gamma, sigma).
     ``moving`` (K, steps, 6) ``[ax, ay, bx, by, radius, speed]`` are the predicted moving obstacles: at step
     k the obstacle is within ``radius`` of the segment a-b, and none of its points is faster than ``speed``
-    (see :func:`~ibjps.local.tracker.predict`). A trajectory that meets one at the same time is ruled out --
+    (see :mod:`~ibjps.local.predictor`). A trajectory that meets one at the same time is ruled out --
     unless ``evade``: then all of them meet one (the obstacle is coming at the robot) and the trajectory
     that keeps the largest predicted gap wins (slower preferred, and above all slow towards the obstacle
     where it first meets its prediction: if they meet, the robot is stopped or leaving), Eq. (8) breaking
@@ -577,7 +577,7 @@ class DWAPlanner:
         heading for ``local_goal`` (x, y) and following ``path_xy`` (M, 2) (all world metres). With
         ``check_all`` every sample gets the exact collision test (for plots and tests; the choice is the
         same). ``moving``: the moving obstacles to keep clear of over the horizon, either predicted, (K,
-        sim_steps, 6) as :func:`~ibjps.local.tracker.predict` gives them, or (K, 5) ``[x, y, vx, vy,
+        sim_steps, 6) as :mod:`~ibjps.local.predictor` gives them, or (K, 5) ``[x, y, vx, vy,
         radius]``, then predicted at constant velocity (with the ``moving_uncertainty`` growth);
         ``exclude`` the sensed cells they occupy, which are then predicted rather than treated as walls.
         ``v_cap``: a forward speed the samples may not exceed (the blind-corner limit), except where the
