@@ -3,9 +3,9 @@
 Cells sensed as hit are marked; cells a beam with a return passes through are cleared (costmap_2d's raytrace
 clearing), so a moving obstacle leaves no trail where the laser sees something behind it. A hit lies on a
 surface give or take the range noise (:meth:`LocalMap.update_scan`): the cell marked is the one that far
-behind it, and the cells within that band before it are not cleared. Clearance is the exact Euclidean distance from a point to the nearest
-blocked cell *square* (cells outside the map count as blocked): a centre-distance transform gives a lower
-bound that skips the exact search for points far from everything.
+behind it, and the cells within that band before it are not cleared. Clearance is the exact Euclidean
+distance from a point to the nearest blocked cell *square* (cells outside the map count as blocked): a
+centre-distance transform gives a lower bound that skips the exact search for points far from everything.
 
 Coordinates: world metres (ROS, y up) at the API; the kernels work in grid units, where cell (x, y) covers
 ``[x - 0.5, x + 0.5] x [y - 0.5, y + 0.5]`` (x = column, y = row, row 0 at the top), so a world point maps to
