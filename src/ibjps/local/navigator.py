@@ -400,7 +400,14 @@ class Navigator:
         if (abs(err) > p.rotate_to_path_angle and abs(velocity[0]) < 0.1 and self._can_rotate(pose)
                 and math.hypot(local_goal[0] - x, local_goal[1] - y) > 1e-3 and self._turn_is_safe(pose, err)):
             cmd = self._rotate_towards(yaw + err, yaw, velocity, "turning towards the path")
-            self.watchdog.observe(self.t, (x, y), self.follower.remaining(x, y), True)
+            # turning on the spot is no progress: a robot that only ever turns is stuck like any other
+            why = self.watchdog.observe(self.t, (x, y), math.inf if self._path_blocked else
+                                        self.follower.remaining(x, y), True)
+            if why is not None:
+                self._start_recovery(why)
+                if self.state == FAILED:
+                    v, w = self.dwa.brake(*velocity)
+                    return NavCommand(v, w, FAILED, replanned, self.reason)
             return NavCommand(cmd.v, cmd.w, DRIVING, replanned, cmd.reason, local_goal)
 
         v_cap = self.blind_speed_limit(pose)
