@@ -252,6 +252,35 @@ def _raytrace(sensed, static_blocked, gx0, gy0, gxs, gys, hits, mxs, mys, mark, 
     return changed
 
 
+def behind_surface(origin_xy, end_xy, tolerance_m: float) -> np.ndarray:
+    """(N, 2) the points ``tolerance_m`` further along each beam from ``origin_xy`` than its end: where a hit
+    on a surface, give or take the range noise, lies inside the body (the cell the local map marks)."""
+    o = np.asarray(origin_xy, dtype=np.float64).reshape(-1)[:2]
+    end = np.asarray(end_xy, dtype=np.float64).reshape(-1, 2)
+    d = end - o[None, :]
+    n = np.hypot(d[:, 0], d[:, 1])
+    n[n == 0] = 1.0
+    return end + (float(tolerance_m) / n)[:, None] * d
+
+
+def disc_windows(shape, centres_g, radii_cells):
+    """For each disc (centre in grid units, radius in cells): ``(rows, cols, dist, radius)``, the slices of the window
+    of cells round it and the exact distance (cells) from its centre to each cell square of that window;
+    discs off the map or not finite are skipped."""
+    H, W = shape
+    for (gx, gy), rk in zip(np.asarray(centres_g, dtype=np.float64).reshape(-1, 2),
+                            np.asarray(radii_cells, dtype=np.float64).reshape(-1), strict=True):
+        if not (math.isfinite(gx) and math.isfinite(gy) and math.isfinite(rk)):
+            continue
+        x0, x1 = max(0, int(math.floor(gx - rk - 0.5))), min(W - 1, int(math.ceil(gx + rk + 0.5)))
+        y0, y1 = max(0, int(math.floor(gy - rk - 0.5))), min(H - 1, int(math.ceil(gy + rk + 0.5)))
+        if x0 > x1 or y0 > y1:
+            continue
+        yy, xx = np.mgrid[y0:y1 + 1, x0:x1 + 1]
+        dist = np.hypot(np.maximum(np.abs(xx - gx) - 0.5, 0), np.maximum(np.abs(yy - gy) - 0.5, 0))
+        yield slice(y0, y1 + 1), slice(x0, x1 + 1), dist, rk
+
+
 class LocalMap:
     """A known :class:`~ibjps.GridMap` plus a layer of sensed obstacles, with exact clearance queries.
 
@@ -316,10 +345,7 @@ class LocalMap:
         ok = np.isfinite(end).all(axis=1) & bool(np.isfinite(o).all())
         end, hit = end[ok], hit[ok]
         do_mark = hit.copy() if mark is None else (np.asarray(mark, dtype=np.bool_).reshape(-1)[ok] & hit)
-        d = end - o
-        n = np.hypot(d[:, 0], d[:, 1])
-        n[n == 0] = 1.0
-        inside = end + (float(surface_tolerance_m) / n)[:, None] * d
+        inside = behind_surface(o, end, surface_tolerance_m)
         g0 = self.to_grid(o)[0]
         g, gm = self.to_grid(end), self.to_grid(inside)
         changed = _raytrace(self.sensed, self.static_blocked, float(g0[0]), float(g0[1]),
@@ -353,22 +379,13 @@ class LocalMap:
         c = np.asarray(centres_xy, dtype=np.float64).reshape(-1, 2)
         if len(c) == 0:
             return
-        g = self.to_grid(c)
         r = np.asarray(radii_m, dtype=np.float64).reshape(-1) / self.grid.resolution
-        H, W = self.sensed.shape
         changed = False
-        for (gx, gy), rk in zip(g, r, strict=True):
-            if not (math.isfinite(gx) and math.isfinite(gy) and math.isfinite(rk)):
-                continue
-            x0, x1 = max(0, int(math.floor(gx - rk - 0.5))), min(W - 1, int(math.ceil(gx + rk + 0.5)))
-            y0, y1 = max(0, int(math.floor(gy - rk - 0.5))), min(H - 1, int(math.ceil(gy + rk + 0.5)))
-            if x0 > x1 or y0 > y1:
-                continue
-            yy, xx = np.mgrid[y0:y1 + 1, x0:x1 + 1]
-            near = np.hypot(np.maximum(np.abs(xx - gx) - 0.5, 0), np.maximum(np.abs(yy - gy) - 0.5, 0)) <= rk
+        for rows, cols, dist, rk in disc_windows(self.sensed.shape, self.to_grid(c), r):
+            near = dist <= rk
             if seen_free_only:
-                near &= np.isfinite(self.free_t[y0:y1 + 1, x0:x1 + 1])
-            sub = self.sensed[y0:y1 + 1, x0:x1 + 1]
+                near &= np.isfinite(self.free_t[rows, cols])
+            sub = self.sensed[rows, cols]
             if np.any(sub[near]):
                 sub[near] = 0
                 changed = True

@@ -41,7 +41,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ibjps.grid.gridmap import GridMap
-from ibjps.local.costmap import LocalMap
+from ibjps.local.costmap import LocalMap, behind_surface
 from ibjps.local.dwa import MARGIN_SLACK_M, DWAPlanner, DWAResult, trajectory_free
 from ibjps.local.global_path import GlobalPath, GlobalPathProvider, densify
 from ibjps.local.occlusion import blind_speed_limit
@@ -231,9 +231,7 @@ class Navigator:
             # free-space evidence: hits in cells a beam saw empty before (something came into them). A static
             # body's cells lie behind its surface (the point taken is the one the local map marks, the
             # surface tolerance behind the hit) and are never seen empty
-            d = pts - origin[None, :]
-            n = np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-9)
-            behind = pts + (p.scan_surface_tolerance_m / n)[:, None] * d
+            behind = behind_surface(origin, pts, p.scan_surface_tolerance_m)
             g = np.floor(self.local_map.to_grid(behind) + 0.5).astype(np.int64)
             seen_free = np.isfinite(self.local_map.free_t[g[:, 1], g[:, 0]]) if len(pts) else np.zeros(0, bool)
             for tid in np.unique(ids[ids >= 0]):

@@ -27,7 +27,7 @@ import math
 
 import numpy as np
 
-from ibjps.local.costmap import LocalMap
+from ibjps.local.costmap import LocalMap, disc_windows
 
 
 def wait_time(path_ahead: np.ndarray, predicted: np.ndarray, times: np.ndarray, keep_m: float,
@@ -67,17 +67,8 @@ def swept_cells(grid, predicted: np.ndarray, extra_m: float = 0.0) -> np.ndarray
         return mask
     centre = 0.5 * (predicted[:, :, 0:2] + predicted[:, :, 2:4]).reshape(-1, 2)
     radius = predicted[:, :, 4].reshape(-1) + extra_m
-    g = lm.to_grid(centre)
-    r = radius / grid.resolution
-    H, W = mask.shape
-    for (gx, gy), rk in zip(g, r, strict=True):
-        x0, x1 = max(0, int(math.floor(gx - rk - 0.5))), min(W - 1, int(math.ceil(gx + rk + 0.5)))
-        y0, y1 = max(0, int(math.floor(gy - rk - 0.5))), min(H - 1, int(math.ceil(gy + rk + 0.5)))
-        if x0 > x1 or y0 > y1:
-            continue
-        yy, xx = np.mgrid[y0:y1 + 1, x0:x1 + 1]
-        near = np.hypot(np.maximum(np.abs(xx - gx) - 0.5, 0), np.maximum(np.abs(yy - gy) - 0.5, 0)) < rk
-        mask[y0:y1 + 1, x0:x1 + 1] |= near
+    for rows, cols, dist, rk in disc_windows(mask.shape, lm.to_grid(centre), radius / grid.resolution):
+        mask[rows, cols] |= dist < rk
     return mask
 
 
