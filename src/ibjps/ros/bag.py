@@ -9,7 +9,7 @@ the optional ``ros`` extra (``pip install 'ibjps[ros]'``). This module registers
 from __future__ import annotations
 
 from ibjps.errors import MapFormatError
-from ibjps.grid.formats import _common
+from ibjps.grid.formats import common
 from ibjps.grid.formats.dispatch import register_loader
 from ibjps.grid.gridmap import GridMap
 from ibjps.ros.occupancy import grid_from_msg
@@ -24,7 +24,7 @@ OCCUPANCY_GRID_TYPES = ("nav_msgs/msg/OccupancyGrid", "nav_msgs/OccupancyGrid")
 
 def is_bag(path) -> bool:
     """Whether ``path`` looks like a bag (by suffix, or a directory with ``metadata.yaml``)."""
-    path = _common.as_path(path)
+    path = common.as_path(path)
     return path.suffix.lower() in BAG_SUFFIXES or (path.is_dir() and (path / "metadata.yaml").is_file())
 
 
@@ -58,7 +58,7 @@ def _check_path(path):
 
 def occupancy_topics(path) -> dict[str, int]:
     """``{topic: message count}`` of the OccupancyGrid topics in the bag at ``path``."""
-    path = _common.as_path(path)
+    path = common.as_path(path)
     _check_path(path)
     reader = _open(path)
     try:
@@ -79,7 +79,7 @@ def load_bag(path, *, topic: str | None = None, index: int = -1, unknown: str = 
     the topic is missing or not an OccupancyGrid (listing the OccupancyGrid topics present), the topic has
     no such message, or the message is malformed.
     """
-    path = _common.as_path(path)
+    path = common.as_path(path)
     _check_path(path)
     if isinstance(index, bool) or not isinstance(index, int):
         raise ValueError(f"index must be an integer, got {index!r}")

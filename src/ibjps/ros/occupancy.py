@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ibjps.grid.formats import _common
+from ibjps.grid.formats import common
 from ibjps.grid.formats.rosmap import DEFAULTS, classify
 from ibjps.grid.gridmap import MAX_CELLS, GridMap
 
@@ -98,7 +98,7 @@ def grid_from_occupancy(width, height, resolution, origin, data, *, occupied_thr
     ``len(data) != width * height``, bad thresholds, a bad resolution or origin, or more than
     ``max_cells`` cells (checked before anything that size is allocated).
     """
-    unknown = _common.unknown_option(unknown)
+    unknown = common.unknown_option(unknown)
     occ_th = DEFAULTS["occupied_thresh"] if occupied_thresh is None else float(occupied_thresh)
     free_th = DEFAULTS["free_thresh"] if free_thresh is None else float(free_thresh)
     if not (0.0 <= free_th < occ_th <= 1.0):
@@ -110,7 +110,7 @@ def grid_from_occupancy(width, height, resolution, origin, data, *, occupied_thr
         raise ValueError(f"OccupancyGrid width and height must be integers, got {width!r} x {height!r}") from None
     if w < 1 or h < 1:
         raise ValueError(f"OccupancyGrid is empty: width {w} x height {h}")
-    limit = min(_common.max_cells_option(max_cells), MAX_CELLS)
+    limit = min(common.max_cells_option(max_cells), MAX_CELLS)
     if w * h > limit:
         raise ValueError(f"OccupancyGrid of {w} x {h} cells exceeds the limit of {limit} cells")
     values = _data_array(data)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ibjps.errors import MapFormatError
-from ibjps.grid.formats import _common
+from ibjps.grid.formats import common
 from ibjps.grid.gridmap import GridMap
 
 BLOCKED_CHARS = "#@1"
@@ -21,16 +21,16 @@ FREE_CHARS = ".0"
 def load_ascii(path, *, resolution: float = 1.0, origin=(0.0, 0.0, 0.0), max_cells: int | None = None,
                name: str | None = None) -> GridMap:
     """Read a text grid into a :class:`GridMap`."""
-    path = _common.as_path(path)
-    resolution = _common.resolution_option(resolution)
-    origin = _common.origin_option(origin)
-    text = _common.read_text(path, "a text grid")
-    rows = [row.rstrip(" \t") for row in _common.split_lines(text)]
+    path = common.as_path(path)
+    resolution = common.resolution_option(resolution)
+    origin = common.origin_option(origin)
+    text = common.read_text(path, "a text grid")
+    rows = [row.rstrip(" \t") for row in common.split_lines(text)]
     width = len(rows[0])
     if width == 0:
         raise MapFormatError(path, "first row is empty", line=1)
     # check the size before building anything of that size (a huge file is read, but not expanded)
-    _common.check_size(path, width, len(rows), max_cells)
+    common.check_size(path, width, len(rows), max_cells)
     lut = {c: True for c in BLOCKED_CHARS} | {c: False for c in FREE_CHARS}
     allowed = set(lut)
     for i, row in enumerate(rows):
@@ -50,11 +50,11 @@ def load_ascii(path, *, resolution: float = 1.0, origin=(0.0, 0.0, 0.0), max_cel
 def save_ascii(grid: GridMap, path, *, blocked_char: str = "#", free_char: str = ".",
                overwrite: bool = False) -> None:
     """Write ``grid`` as a text grid (``#`` blocked, ``.`` free by default; LF line endings)."""
-    _common.check_grid(grid)
-    path = _common.as_path(path)
+    common.check_grid(grid)
+    path = common.as_path(path)
     if blocked_char not in BLOCKED_CHARS or free_char not in FREE_CHARS or len(blocked_char) != 1 \
             or len(free_char) != 1:
         raise ValueError(f"blocked_char must be one of {BLOCKED_CHARS!r} and free_char one of {FREE_CHARS!r}")
-    _common.check_writable([path], overwrite)
+    common.check_writable([path], overwrite)
     chars = np.where(grid.blocked, ord(blocked_char), ord(free_char)).astype(np.uint8)
-    _common.write_bytes(path, b"\n".join(row.tobytes() for row in chars) + b"\n", overwrite)
+    common.write_bytes(path, b"\n".join(row.tobytes() for row in chars) + b"\n", overwrite)

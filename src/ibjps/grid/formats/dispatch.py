@@ -12,7 +12,7 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 
 from ibjps.errors import MapFormatError
-from ibjps.grid.formats import _common
+from ibjps.grid.formats import common
 from ibjps.grid.formats.ascii import load_ascii, save_ascii
 from ibjps.grid.formats.image import load_image, save_image
 from ibjps.grid.formats.movingai import load_movingai, save_movingai
@@ -80,7 +80,7 @@ def _supported(table) -> str:
 def load_map(path, **options) -> GridMap:
     """Load a map file, choosing the format by extension. ``options`` go to the format's loader
     (e.g. ``resolution=``, ``origin=``, ``unknown=``, ``threshold=``, ``max_cells=``; ``topic=`` for bags)."""
-    path = _common.as_path(path)
+    path = common.as_path(path)
     ext = path.suffix.lower()
     if ext in _SPECIAL:
         return _SPECIAL[ext](path, **options)
@@ -93,14 +93,14 @@ def load_map(path, **options) -> GridMap:
         raise MapFormatError(path, f"unsupported map file extension {ext or '(none)'!r}; supported: "
                              f"{_supported(LOADERS)}, bags (.bag .db3 .mcap, ROS 2 bag directories) and .scen via "
                              "load_scenarios")
-    _common.check_exists(path)
+    common.check_exists(path)
     return loader(path, **options)
 
 
 def save_map(grid: GridMap, path, **options) -> None:
     """Write ``grid`` in the format given by the extension of ``path``. Refuses to replace an existing
     file unless ``overwrite=True``. ``options`` go to the format's writer."""
-    path = _common.as_path(path)
+    path = common.as_path(path)
     ext = path.suffix.lower()
     saver = SAVERS.get(ext)
     if saver is None:

@@ -15,7 +15,7 @@ import numpy as np
 from PIL import Image, UnidentifiedImageError
 
 from ibjps.errors import MapFormatError
-from ibjps.grid.formats import _common
+from ibjps.grid.formats import common
 from ibjps.grid.gridmap import GridMap
 
 #: The grey level written for unknown cells (as ROS map_server's map_saver does).
@@ -29,8 +29,8 @@ _HIGH_DEPTH = ("I", "F")
 def read_image(path, max_cells, convert, what: str = "an image"):
     """Open ``path``, check its size against the cell limit from the header alone, then decode the first
     frame and return ``convert(image)``. Every failure is a :class:`MapFormatError` naming ``path``."""
-    path = _common.as_path(path)
-    _common.check_exists(path)
+    path = common.as_path(path)
+    common.check_exists(path)
     if path.stat().st_size == 0:
         raise MapFormatError(path, f"empty file (expected {what})")
     try:
@@ -39,13 +39,13 @@ def read_image(path, max_cells, convert, what: str = "an image"):
             img = Image.open(path)
     except Image.DecompressionBombError as exc:
         # Pillow's own guard fires above ~179 M pixels, beyond our cell limit anyway
-        limit = _common.max_cells_option(max_cells)
+        limit = common.max_cells_option(max_cells)
         raise MapFormatError(path, f"image exceeds the limit of {limit} cells ({exc})") from None
     except _DECODE_ERRORS as exc:
         raise MapFormatError(path, f"cannot read as {what}: {exc}") from None
     with img:
         width, height = img.size
-        _common.check_size(path, width, height, max_cells)
+        common.check_size(path, width, height, max_cells)
         if img.mode.split(";")[0] in _HIGH_DEPTH:
             raise MapFormatError(path, f"unsupported image mode {img.mode!r} (16-bit or float pixels); "
                                  "save the map as an 8-bit greyscale or RGB image")
@@ -70,11 +70,11 @@ def load_image(path, *, threshold: float = 0.5, resolution: float = 1.0, origin=
     of exactly grey 205 (what :func:`save_image` writes with ``mark_unknown=True``) as unknown, keeps them in
     ``GridMap.unknown`` and makes them blocked or free.
     """
-    path = _common.as_path(path)
+    path = common.as_path(path)
     threshold = _threshold_option(threshold)
-    resolution = _common.resolution_option(resolution)
-    origin = _common.origin_option(origin)
-    unknown = _common.unknown_option(unknown, allow_none=True)
+    resolution = common.resolution_option(resolution)
+    origin = common.origin_option(origin)
+    unknown = common.unknown_option(unknown, allow_none=True)
     lum = read_image(path, max_cells, _luminance)
     blocked = lum < threshold * 255
     mask = None
@@ -103,18 +103,18 @@ def save_image(grid: GridMap, path, *, mark_unknown: bool = False, overwrite: bo
     lossy). With ``mark_unknown`` the cells of ``grid.unknown`` are written grey 205 (read them back with
     ``load_image(..., unknown=...)``); by default they are written as what they are, blocked or free.
     """
-    _common.check_grid(grid)
-    path = _common.as_path(path)
+    common.check_grid(grid)
+    path = common.as_path(path)
     ext = path.suffix.lower()
     if ext in (".jpg", ".jpeg"):
         raise ValueError(f"{path}: JPEG is lossy and would not give back the same map; write PNG instead")
     if ext not in _SAVE_FORMATS:
         raise ValueError(f"{path}: cannot write images with extension {ext!r} "
                          f"(supported: {' '.join(sorted(_SAVE_FORMATS))})")
-    _common.check_writable([path], overwrite)
+    common.check_writable([path], overwrite)
     pixels = np.where(grid.blocked, 0, 255).astype(np.uint8)
     if mark_unknown and grid.unknown is not None:
         pixels[grid.unknown] = UNKNOWN_GREY
     buf = io.BytesIO()
     Image.fromarray(pixels).save(buf, format=_SAVE_FORMATS[ext])
-    _common.write_bytes(path, buf.getvalue(), overwrite)
+    common.write_bytes(path, buf.getvalue(), overwrite)

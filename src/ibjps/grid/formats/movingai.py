@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from ibjps.errors import MapFormatError
-from ibjps.grid.formats import _common
+from ibjps.grid.formats import common
 from ibjps.grid.gridmap import GridMap
 
 PASSABLE = ".GS"
@@ -72,13 +72,13 @@ def _parse_header(path, lines) -> tuple[int, int, int]:
 def load_movingai(path, *, resolution: float = 1.0, origin=(0.0, 0.0, 0.0), max_cells: int | None = None,
                   name: str | None = None) -> GridMap:
     """Read a MovingAI ``.map`` file into a :class:`GridMap`."""
-    path = _common.as_path(path)
-    resolution = _common.resolution_option(resolution)
-    origin = _common.origin_option(origin)
-    text = _common.read_text(path, "a MovingAI .map file")
-    lines = _common.split_lines(text)
+    path = common.as_path(path)
+    resolution = common.resolution_option(resolution)
+    origin = common.origin_option(origin)
+    text = common.read_text(path, "a MovingAI .map file")
+    lines = common.split_lines(text)
     height, width, first = _parse_header(path, lines)
-    _common.check_size(path, width, height, max_cells, line=first)
+    common.check_size(path, width, height, max_cells, line=first)
     rows = lines[first:]
     if len(rows) < height:
         raise MapFormatError(
@@ -113,10 +113,10 @@ def save_movingai(grid: GridMap, path, *, overwrite: bool = False) -> None:
     """Write ``grid`` as a MovingAI ``.map`` (``.`` free, ``@`` blocked; LF line endings).
 
     Resolution, origin and the unknown mask are not stored by this format."""
-    _common.check_grid(grid)
-    path = _common.as_path(path)
-    _common.check_writable([path], overwrite)
+    common.check_grid(grid)
+    path = common.as_path(path)
+    common.check_writable([path], overwrite)
     chars = np.where(grid.blocked, ord("@"), ord(".")).astype(np.uint8)
     body = b"\n".join(row.tobytes() for row in chars)
     header = f"type octile\nheight {grid.height}\nwidth {grid.width}\nmap\n".encode("ascii")
-    _common.write_bytes(path, header + body + b"\n", overwrite)
+    common.write_bytes(path, header + body + b"\n", overwrite)

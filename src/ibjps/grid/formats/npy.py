@@ -11,7 +11,7 @@ import io
 import numpy as np
 
 from ibjps.errors import MapFormatError
-from ibjps.grid.formats import _common
+from ibjps.grid.formats import common
 from ibjps.grid.gridmap import GridMap
 
 
@@ -30,10 +30,10 @@ def _read_header(path, fh) -> tuple[tuple[int, ...], np.dtype]:
 def load_npy(path, *, resolution: float = 1.0, origin=(0.0, 0.0, 0.0), max_cells: int | None = None,
              name: str | None = None) -> GridMap:
     """Read a 2-D bool/integer ``.npy`` array (nonzero = blocked)."""
-    path = _common.as_path(path)
-    resolution = _common.resolution_option(resolution)
-    origin = _common.origin_option(origin)
-    data = _common.read_bytes(path)
+    path = common.as_path(path)
+    resolution = common.resolution_option(resolution)
+    origin = common.origin_option(origin)
+    data = common.read_bytes(path)
     if not data:
         raise MapFormatError(path, "empty file (expected a .npy array)")
     fh = io.BytesIO(data)
@@ -42,7 +42,7 @@ def load_npy(path, *, resolution: float = 1.0, origin=(0.0, 0.0, 0.0), max_cells
         raise MapFormatError(path, f"expected a 2-D array (rows, columns), got shape {shape}")
     if dtype.kind not in "biu":
         raise MapFormatError(path, f"expected a bool or integer array, got dtype {dtype}")
-    _common.check_size(path, int(shape[1]), int(shape[0]), max_cells)
+    common.check_size(path, int(shape[1]), int(shape[0]), max_cells)
     fh.seek(0)
     try:
         arr = np.load(fh, allow_pickle=False)
@@ -53,9 +53,9 @@ def load_npy(path, *, resolution: float = 1.0, origin=(0.0, 0.0, 0.0), max_cells
 
 def save_npy(grid: GridMap, path, *, overwrite: bool = False) -> None:
     """Write ``grid.blocked`` as a 2-D bool ``.npy`` array (metric information is not stored)."""
-    _common.check_grid(grid)
-    path = _common.as_path(path)
-    _common.check_writable([path], overwrite)
+    common.check_grid(grid)
+    path = common.as_path(path)
+    common.check_writable([path], overwrite)
     buf = io.BytesIO()
     np.save(buf, np.ascontiguousarray(grid.blocked), allow_pickle=False)
-    _common.write_bytes(path, buf.getvalue(), overwrite)
+    common.write_bytes(path, buf.getvalue(), overwrite)

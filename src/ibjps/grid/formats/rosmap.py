@@ -30,7 +30,7 @@ import yaml
 from PIL import Image
 
 from ibjps.errors import MapFormatError
-from ibjps.grid.formats import _common
+from ibjps.grid.formats import common
 from ibjps.grid.formats.image import read_image
 from ibjps.grid.gridmap import GridMap
 
@@ -86,9 +86,9 @@ def load_rosmap(path, *, unknown: str = "blocked", max_cells: int | None = None,
                 name: str | None = None) -> GridMap:
     """Read a map_server YAML map. ``unknown="blocked"`` (default) or ``"free"`` decides what unknown
     cells become; they are kept in ``GridMap.unknown`` either way."""
-    path = _common.as_path(path)
-    unknown = _common.unknown_option(unknown)
-    doc = _Doc(path, _common.read_text(path, "a ROS map_server YAML file"))
+    path = common.as_path(path)
+    unknown = common.unknown_option(unknown)
+    doc = _Doc(path, common.read_text(path, "a ROS map_server YAML file"))
     data = doc.data
     for key in ("image", "resolution"):
         if key not in data:
@@ -190,15 +190,15 @@ def _yaml_str(value: str) -> str:
 def save_rosmap(grid: GridMap, yaml_path, *, image_format: str = "pgm", overwrite: bool = False) -> None:
     """Write ``grid`` as map_server YAML + image beside it (``<stem>.pgm`` or ``.png``), trinary mode:
     occupied 0, free 254, unknown (``grid.unknown``) 205, negate 0, thresholds 0.65 / 0.196."""
-    _common.check_grid(grid)
-    yaml_path = _common.as_path(yaml_path)
+    common.check_grid(grid)
+    yaml_path = common.as_path(yaml_path)
     fmt = str(image_format).lower()
     if fmt not in ("pgm", "png"):
         raise ValueError(f"image_format must be 'pgm' or 'png', got {image_format!r}")
     image_path = yaml_path.with_suffix("." + fmt)
     if image_path == yaml_path:
         raise ValueError(f"{yaml_path}: the YAML file needs a .yaml or .yml extension")
-    _common.check_writable([yaml_path, image_path], overwrite)
+    common.check_writable([yaml_path, image_path], overwrite)
 
     pixels = np.where(grid.blocked, OCCUPIED_VALUE, FREE_VALUE).astype(np.uint8)
     if grid.unknown is not None:
@@ -219,5 +219,5 @@ def save_rosmap(grid: GridMap, yaml_path, *, image_format: str = "pgm", overwrit
         f"occupied_thresh: {DEFAULTS['occupied_thresh']!r}\n"
         f"free_thresh: {DEFAULTS['free_thresh']!r}\n"
     )
-    _common.write_bytes(image_path, data, overwrite)
-    _common.write_text(yaml_path, text, overwrite)
+    common.write_bytes(image_path, data, overwrite)
+    common.write_text(yaml_path, text, overwrite)

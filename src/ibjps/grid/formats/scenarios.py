@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ibjps.errors import MapFormatError
-from ibjps.grid.formats import _common
+from ibjps.grid.formats import common
 from ibjps.grid.formats.dispatch import load_map
 from ibjps.grid.gridmap import GridMap
 
@@ -117,7 +117,7 @@ def _parse_line(path, line_no, words) -> Scenario:
 
 def validate_scenarios(scenarios: ScenarioSet, grid: GridMap) -> None:
     """Check every problem against ``grid``: same size, start and goal on the map and free."""
-    _common.check_grid(grid)
+    common.check_grid(grid)
     path = scenarios.path
     for sc in scenarios:
         if (sc.width, sc.height) != (grid.width, grid.height):
@@ -140,9 +140,9 @@ def load_scenarios(path, grid: GridMap | None = None, *, validate: bool = False,
     With ``grid`` (or ``validate=True``, which loads the map beside the file with ``map_options``), every
     problem is checked against the map; problems raise :class:`MapFormatError` naming the line.
     """
-    path = _common.as_path(path)
-    text = _common.read_text(path, "a MovingAI .scen file")
-    lines = _common.split_lines(text)
+    path = common.as_path(path)
+    text = common.read_text(path, "a MovingAI .scen file")
+    lines = common.split_lines(text)
     first = lines[0].split()
     if len(first) != 2 or first[0].lower() != "version":
         raise MapFormatError(path, f"first line must be 'version 1', got {lines[0].strip()[:40]!r}", line=1)
