@@ -6,6 +6,7 @@ import argparse
 import sys
 
 from ibjps.cli._core import EXIT_USER_ERROR, PROG, command
+from ibjps.ros import RosUnavailable
 
 _ROS_DESCRIPTION = """\
 Run the ibjps ROS 1 navigation node, a drop-in for move_base: it subscribes
@@ -33,8 +34,7 @@ def _ros_args(p: argparse.ArgumentParser) -> None:
 @command("ros", help="run the ROS 1 navigation node (move_base compatible)", args=_ros_args,
          description=_ROS_DESCRIPTION)
 def cmd_ros(args) -> int:
-    from ibjps.ros._rospath import RosUnavailable
-    from ibjps.ros.node import run
+    from ibjps.ros.node import run  # lazy: the node loads the local planner (scipy); ibjps --help need not
 
     bad = [a for a in args.remappings if ":=" not in a]
     if bad:

@@ -12,24 +12,24 @@ base drives wherever it is told.
 
 from __future__ import annotations
 
+import argparse
 import math
 import sys
 import threading
 import time
 
+from ibjps.local import load_config
+from ibjps.ros._rospath import RosUnavailable, import_rospy
+from ibjps.ros.occupancy import quaternion_from_yaw, yaw_from_quaternion
+
 __all__ = ["main", "run"]
 
 
 def run(params_file=None, argv=None) -> int:
-    from ibjps.local import load_config
-    from ibjps.ros._rospath import import_rospy
-    from ibjps.ros.occupancy import quaternion_from_yaw
-
     rospy = import_rospy()
+    # lazy: ROS message packages, importable only once import_rospy has found ROS 1 (an optional install)
     from geometry_msgs.msg import PoseWithCovarianceStamped, Twist
     from nav_msgs.msg import Odometry
-
-    from ibjps.ros.occupancy import yaw_from_quaternion
 
     robot, _ = load_config(params_file)
     rospy.init_node("ibjps_sim_base", argv=argv)
@@ -97,10 +97,6 @@ def run(params_file=None, argv=None) -> int:
 
 
 def main(argv=None) -> int:
-    import argparse
-
-    from ibjps.ros._rospath import RosUnavailable
-
     argv = list(sys.argv if argv is None else argv)
     parser = argparse.ArgumentParser(prog="python -m ibjps.ros.simbase", description=__doc__.split("\n\n")[0])
     parser.add_argument("--params", metavar="FILE", help="robot parameters (YAML, ibjps.local's names)")
