@@ -13,6 +13,7 @@ import numpy as np
 
 from ibjps.experiments.bench_chunks import ROW_FIELDS
 from ibjps.experiments.bench_stats import describe_problem, markdown, speedup_pairs, speedups
+from ibjps.viz.bench import save_speedup_png, save_time_vs_length_png  # (imports matplotlib on first draw only)
 
 __all__ = ["OUTPUT_FILES", "check_outputs_free", "output_paths", "write_outputs"]
 
@@ -73,9 +74,6 @@ def write_outputs(result, out_dir, overwrite: bool = False, plots: bool = True) 
     paths[2].write_text(markdown(result))
     written = paths[:3]
     if plots and result.rows:
-        # lazy: matplotlib is only loaded when plots are written
-        from ibjps.viz.bench import save_speedup_png, save_time_vs_length_png
-
         series = {}
         for r in result.rows:
             series.setdefault(r.algorithm, ([], []))

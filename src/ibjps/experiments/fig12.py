@@ -6,14 +6,14 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from ibjps.sim.runner import simulate
+from ibjps.sim.scenarios import paper30
+from ibjps.viz.sim import save_sim_figure, save_sim_gif
+
 
 def run_fig12(out_dir, gif: bool = True, robot=None, params=None) -> tuple[object, list[Path]]:
     """Simulate ``paper30`` and write ``fig12_dwa.png`` (panels a-e), ``fig12_dwa.json`` and, with ``gif``,
     ``fig12_dwa.gif`` into ``out_dir``; returns the :class:`~ibjps.sim.runner.SimResult` and the paths."""
-    from ibjps.sim.runner import simulate
-    from ibjps.sim.scenarios import paper30
-    from ibjps.viz.sim import save_sim_figure, save_sim_gif
-
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     sc = paper30()

@@ -30,6 +30,8 @@ from ibjps import maps
 from ibjps.path.anyangle import AnyAngleOracle
 from ibjps.path.smooth import smooth
 from ibjps.planner import Planner
+from ibjps.viz.paths import save_plan_panels
+from ibjps.viz.smoothing import save_smoothing_png
 
 TABLE1_ALGORITHMS = ("JPS", "BJPS", "IHF-BJPS", "IHFNO-BJPS")
 DEFAULT_MAPS = ("complex30", "complex50", "complex80")
@@ -184,9 +186,6 @@ def write_outputs(rows: list[dict], out_dir, repeats: int) -> list[Path]:
 def write_figures(out_dir, map_names=DEFAULT_MAPS) -> list[Path]:
     """Figs. 8-10 (four planners per map), Fig. 11 (before/after smoothing) and Fig. 13 (I-A* visited cells
     against I-BJPS jump points) as PNG files."""
-    from ibjps.viz.paths import save_plan_panels
-    from ibjps.viz.smoothing import save_smoothing_png
-
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []

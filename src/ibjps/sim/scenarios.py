@@ -41,11 +41,17 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy import ndimage
 
 from ibjps import maps
 from ibjps.grid.gridmap import GridMap
 from ibjps.local.costmap import LocalMap
 from ibjps.local.navigator import densify
+from ibjps.local.params import DWAParams
+from ibjps.local.robot import FourWheelDiffDrive
+from ibjps.path.smooth import smooth
+from ibjps.planner import plan
+from ibjps.sim.oracle import earliest_arrival
 from ibjps.sim.world import REACTIVE, WAYPOINTS, Agent, Laser, MovingObstacle, World
 
 
@@ -75,9 +81,6 @@ class SimScenario:
 
 def _first_path(grid: GridMap, start_cell, goal_cell, algorithm="ibjps") -> np.ndarray:
     """The smoothed global path the robot will plan first (world metres, dense)."""
-    from ibjps.path.smooth import smooth
-    from ibjps.planner import plan
-
     res = plan(grid, start_cell, goal_cell, algorithm)
     if not res.found:
         raise ValueError(f"no path from {start_cell} to {goal_cell} on {grid.name or 'the map'}")
@@ -85,8 +88,6 @@ def _first_path(grid: GridMap, start_cell, goal_cell, algorithm="ibjps") -> np.n
 
 
 def _reachable(grid: GridMap, blocked: np.ndarray, a, b) -> bool:
-    from scipy import ndimage
-
     labels, _ = ndimage.label(~blocked)
     return labels[a[1], a[0]] != 0 and labels[a[1], a[0]] == labels[b[1], b[0]]
 
@@ -119,8 +120,6 @@ def _crossing(grid, truth_blocked, path_xy, fraction, half_m, max_half_len_m, av
     """A track A-B perpendicular to the path at ``fraction`` of its length, as long as free space allows
     (up to ``max_half_len_m`` each side); None when there is no room, or when a square of half side
     ``half_m`` on it could touch one on an earlier track (``others``: (points, half side) pairs)."""
-    from ibjps.local.costmap import LocalMap
-
     truth = LocalMap(grid.replace(blocked=truth_blocked))
     s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path_xy, axis=0).T))])
     i = min(len(s) - 2, int(np.searchsorted(s, fraction * s[-1])))
@@ -549,10 +548,6 @@ OWN_MAP = ("crowd", "corridor", "doorway")
 
 def solvable(sc: SimScenario, robot=None, params=None) -> float | None:
     """The omniscient robot's arrival time on ``sc`` (:func:`~ibjps.sim.oracle.earliest_arrival`), s, or None."""
-    from ibjps.local.params import DWAParams
-    from ibjps.local.robot import FourWheelDiffDrive
-    from ibjps.sim.oracle import earliest_arrival
-
     robot = robot or FourWheelDiffDrive()
     params = params or DWAParams()
     return earliest_arrival(sc.world(), sc.start_pose[:2], sc.goal_xy, radius_m=robot.outer_radius_m,

@@ -12,12 +12,16 @@ from __future__ import annotations
 import dataclasses
 import math
 import time
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
 
 from ibjps.local.params import DWAParams
 from ibjps.local.robot import FourWheelDiffDrive
+from ibjps.sim.runner import simulate
+from ibjps.sim.scenarios import FAMILIES, scenario_family
+from ibjps.sim.scenarios import solvable as arrival
 
 __all__ = ["SuiteRow", "baseline_params", "markdown", "run_one", "run_suite", "summarise"]
 
@@ -60,10 +64,6 @@ def run_one(seed: int, controller: str = "ibjps", robot: FourWheelDiffDrive | No
     ``moving`` the scenario's moving obstacles are left out (its static ones stay). ``oracle`` also asks
     :func:`~ibjps.sim.oracle.earliest_arrival` whether the scenario can be solved at all (the family's
     scenarios always can with the default robot; asked again for another robot or without ``moving``)."""
-    from ibjps.sim.runner import simulate
-    from ibjps.sim.scenarios import scenario_family
-    from ibjps.sim.scenarios import solvable as arrival
-
     params = params or DWAParams()
     if controller == "baseline":
         params = baseline_params(params)
@@ -99,8 +99,6 @@ def run_suite(n: int, seed: int = 0, controllers=("ibjps", "baseline"), workers:
               progress=None, moving: bool = True, oracle: bool = False, family: str = "shuttles") -> list[SuiteRow]:
     """Scenarios ``seed .. seed + n - 1`` of ``family``, each with every controller; ``workers`` > 1 uses
     processes. ``progress(done, total)`` is called after each run. ``oracle``: see :func:`run_one`."""
-    from ibjps.sim.scenarios import FAMILIES
-
     if family not in FAMILIES:
         raise ValueError(f"unknown scenario family {family!r}; valid: {', '.join(FAMILIES)}")
     if int(n) != n or n < 1:
@@ -115,8 +113,6 @@ def run_suite(n: int, seed: int = 0, controllers=("ibjps", "baseline"), workers:
             if progress:
                 progress(k + 1, len(tasks))
     else:
-        from concurrent.futures import ProcessPoolExecutor
-
         with ProcessPoolExecutor(int(workers)) as ex:
             for k, row in enumerate(ex.map(_run_task, tasks, chunksize=1)):
                 rows.append(row)
