@@ -47,13 +47,17 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
+import yaml
+from PIL import Image
 
 from ibjps.grid.gridmap import GridMap
+from ibjps.local.navigator import Navigator
 from ibjps.local.params import DWAParams, config_from_dict
 from ibjps.local.robot import FourWheelDiffDrive
+from ibjps.sim.runner import ABORTED, AT_FAULT_MPS, COLLISION, REACHED, TIMEOUT, command_outcome
 
-#: outcomes of a run (the same words as :mod:`ibjps.sim.runner`)
-REACHED, COLLISION, TIMEOUT, ABORTED = "reached", "collision", "timeout", "aborted"
+# Imported on first use (lazy): irsim and shapely, the optional ``irsim`` extra (a clear error without it, and
+# ``import ibjps.integrations.irsim`` works without it), and matplotlib, needed only for the --gif animation.
 
 #: cell size of the known map rasterised from the world's obstacles, metres.
 DEFAULT_RESOLUTION_M = 0.1
@@ -65,7 +69,7 @@ RANGE_MAX_TOLERANCE = 1e-6
 UNBOUNDED_ACC = 20.0
 #: speed towards an obstacle above which a collision with a moving one is the robot's fault, m/s
 #: (the rule of :mod:`ibjps.sim.runner`).
-FAULT_APPROACH_SPEED_MS = 0.05
+FAULT_APPROACH_SPEED_MS = AT_FAULT_MPS
 #: a run's default time limit: this much plus ``TIME_LIMIT_PER_M_S`` per metre of straight line to the goal
 #: at the robot's top speed (detours, doors and waiting for people take time).
 TIME_LIMIT_BASE_S = 30.0
@@ -118,8 +122,6 @@ def resolve_world(world_yaml) -> Path:
 
 
 def _read_yaml(path: Path) -> dict:
-    import yaml
-
     try:
         doc = yaml.safe_load(path.read_text(encoding="utf-8"))
     except yaml.YAMLError as exc:
@@ -444,8 +446,6 @@ def run_world(world_yaml, *, seed: int = 0, goal=None, max_time_s: float | None 
     obstacles left off the map (added to the file's ``ibjps: unknown`` list). ``gif``: write an animation
     there (an existing file only with ``overwrite``). Bad input raises ValueError.
     """
-    from ibjps.local.navigator import FAILED, GOAL_REACHED, Navigator
-
     path = resolve_world(world_yaml)
     gif = Path(gif) if gif is not None else None
     if gif is not None and gif.exists() and not overwrite:
@@ -467,8 +467,7 @@ def run_world(world_yaml, *, seed: int = 0, goal=None, max_time_s: float | None 
         if not (math.isfinite(max_time_s) and max_time_s > 0):
             raise ValueError(f"max_time_s must be a positive number of seconds, got {max_time_s!r}")
         nav = Navigator(grid, robot, nav_params)
-        return _drive(env, robot_obj, nav, path, seed, start, goal_xy, float(max_time_s), split, by_name, grid,
-                      gif, FAILED, GOAL_REACHED)
+        return _drive(env, robot_obj, nav, path, seed, start, goal_xy, float(max_time_s), split, by_name, grid, gif)
     finally:
         with contextlib.suppress(Exception), contextlib.redirect_stdout(io.StringIO()):
             env.end(0)
@@ -499,8 +498,7 @@ def _goal(robot_obj, goal, path: Path, grid: GridMap, split: ObstacleSplit, by_n
     return gx, gy
 
 
-def _drive(env, robot_obj, nav, path, seed, start, goal_xy, max_time_s, split, by_name, grid, gif,
-           FAILED, GOAL_REACHED) -> IrsimRun:
+def _drive(env, robot_obj, nav, path, seed, start, goal_xy, max_time_s, split, by_name, grid, gif) -> IrsimRun:
     step_time = float(env.step_time)
     clearance = _Clearance(env, split, by_name)
     offset = env.get_lidar_offset()
@@ -523,11 +521,9 @@ def _drive(env, robot_obj, nav, path, seed, start, goal_xy, max_time_s, split, b
         rows.append((t, *pose, *vel))
         if gif is not None and steps % frame_every == 0:
             frames.append((len(rows) - 1, [o.geometry for o in moving_objs]))
-        if cmd.state == GOAL_REACHED:
-            outcome, t_goal, reason = REACHED, t, ""
-            break
-        if cmd.state == FAILED:
-            outcome, reason = ABORTED, cmd.reason
+        end = command_outcome(cmd, t)
+        if end is not None:
+            outcome, t_goal, reason = end
             break
         env.step([float(cmd.v), float(cmd.w)])
         steps += 1
@@ -583,7 +579,6 @@ def _save_gif(run: IrsimRun, grid: GridMap, statics: dict, unknown: set, frames,
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
     from matplotlib.patches import Circle
-    from PIL import Image
 
     if len(frames) > GIF_MAX_FRAMES:
         keep = np.linspace(0, len(frames) - 1, GIF_MAX_FRAMES).round().astype(int)

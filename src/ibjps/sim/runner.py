@@ -98,6 +98,17 @@ def _at_fault(world: World, pose, v: float, w: float, t: float, circles=None) ->
     return (vx * d[0] + vy * d[1]) / n > AT_FAULT_MPS
 
 
+def command_outcome(cmd, t: float) -> tuple[str, float | None, str] | None:
+    """How the navigator's command ``cmd`` at time ``t`` ends a run, as (outcome, time to goal, reason): the goal
+    reached (:data:`REACHED` at ``t``) or given up (:data:`ABORTED`, with the navigator's reason); None while it
+    drives on. The rule of :func:`simulate` and of :func:`ibjps.integrations.irsim.run_world`."""
+    if cmd.state == GOAL_REACHED:
+        return REACHED, t, ""
+    if cmd.state == FAILED:
+        return ABORTED, None, cmd.reason
+    return None
+
+
 def simulate(world: World, start_pose, goal_xy, *, robot: FourWheelDiffDrive | None = None,
              params: DWAParams | None = None, goal_yaw: float | None = None, max_time_s: float = 120.0,
              navigator: Navigator | None = None) -> SimResult:
@@ -131,11 +142,9 @@ def simulate(world: World, start_pose, goal_xy, *, robot: FourWheelDiffDrive | N
         rows.append((t, *pose, v, w, *robot.wheel_speeds(v, w)))
         for k, xy in enumerate(world.positions(t)):
             moving[k].append(tuple(xy))
-        if cmd.state == GOAL_REACHED:
-            outcome, t_goal, reason = REACHED, t, ""
-            break
-        if cmd.state == FAILED:
-            outcome, reason = ABORTED, cmd.reason
+        end = command_outcome(cmd, t)
+        if end is not None:
+            outcome, t_goal, reason = end
             break
         n_sub = max(1, int(math.ceil(max(abs(v) * T, abs(w) * T * robot.outer_radius_m) / 0.02)))
         dt = T / n_sub
