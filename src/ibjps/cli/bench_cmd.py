@@ -7,6 +7,9 @@ import argparse
 import sys
 
 from ibjps.cli._core import EXIT_OK, command
+from ibjps.experiments import bench
+from ibjps.experiments.peers import PEER_NAMES
+from ibjps.search.presets import algorithm_names
 
 EXIT_PROBLEMS = 1
 
@@ -53,9 +56,6 @@ _non_negative_int = _int_at_least(0)
 
 
 def _bench_args(p: argparse.ArgumentParser) -> None:
-    from ibjps.experiments.peers import PEER_NAMES
-    from ibjps.search.presets import algorithm_names
-
     p.formatter_class = argparse.RawDescriptionHelpFormatter
     p.add_argument("inputs", nargs="+", metavar="SCEN",
                    help=".map.scen files or directories holding them (searched recursively)")
@@ -95,8 +95,6 @@ def _split(text: str) -> tuple[str, ...]:
 @command("bench", help="run MovingAI benchmark scenarios, check every path, write CSV/JSON/Markdown/plots",
          args=_bench_args, description=_DESCRIPTION)
 def cmd_bench(args) -> int:
-    from ibjps.experiments import bench
-
     spec = bench.BenchSpec(
         inputs=tuple(args.inputs), algorithms=bench.check_algorithms(_split(args.algorithms)),
         buckets=bench.parse_buckets(args.buckets), limit=args.limit, seed=args.seed, repeats=args.repeats,

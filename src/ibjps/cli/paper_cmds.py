@@ -11,6 +11,7 @@ from ibjps.cli._core import (
     EXIT_OK,
     command,
 )
+from ibjps.viz import save_map_png
 
 
 # --------------------------------------------------------------------------- demo
@@ -20,8 +21,6 @@ def run_demo(out_dir: str | os.PathLike, repeats: int = 10) -> list[Path]:
     Per bundled map a PNG of the map with its default start and goal; then the paper's reproduction
     (:mod:`ibjps.experiments.paper`): Tables 1-3 printed and written as Markdown/CSV/JSON, and Figs. 8-11
     and 13; then the DWA run of Fig. 12 (:mod:`ibjps.experiments.fig12`: panels a-e, a GIF, its figures)."""
-    from ibjps.viz import save_map_png
-
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []
@@ -32,7 +31,7 @@ def run_demo(out_dir: str | os.PathLike, repeats: int = 10) -> list[Path]:
         title = f"{name}: {grid.width}x{grid.height} complex environment ({info['paper_figure']})"
         written.append(save_map_png(grid, out_dir / f"{name}.png", start=start, goal=goal, title=title))
     written += run_paper_outputs(out_dir, maps.names(), repeats)
-    from ibjps.experiments.fig12 import run_fig12
+    from ibjps.experiments.fig12 import run_fig12  # lazy: the simulator loads scipy; ibjps --help need not
 
     res, paths = run_fig12(out_dir)
     s = res.summary()
@@ -43,7 +42,7 @@ def run_demo(out_dir: str | os.PathLike, repeats: int = 10) -> list[Path]:
 
 def run_paper_outputs(out_dir, map_names, repeats: int) -> list[Path]:
     """Run the paper's tables on ``map_names``, print them, write tables and figures; returns the paths."""
-    from ibjps.experiments import paper
+    from ibjps.experiments import paper  # lazy: its any-angle bound loads scipy.sparse; ibjps --help need not
 
     rows = paper.run_paper(map_names, repeats=repeats)
     print(paper.markdown(rows, repeats))

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +19,10 @@ from ibjps.cli._core import (
     resolve_map,
 )
 from ibjps.errors import CellError
+from ibjps.planner import plan
+from ibjps.search.heuristics import HEURISTICS, WEIGHTS
+from ibjps.search.presets import MEET_RULES, algorithm_names
+from ibjps.viz.paths import save_plan_png  # (imports matplotlib on first draw only)
 
 # --------------------------------------------------------------------------- plan
 EXIT_NOT_FOUND = 1
@@ -57,13 +62,8 @@ def _parse_point(text: str) -> tuple[float, float]:
 
 
 def _plan_args(p: argparse.ArgumentParser) -> None:
-    from ibjps.search.heuristics import HEURISTICS, WEIGHTS
-    from ibjps.search.presets import MEET_RULES, algorithm_names
-
     # let "-1.5,2" be a value (negative world coordinates are the rule on ROS maps), not an unknown option
     if hasattr(p, "_negative_number_matcher"):
-        import re
-
         p._negative_number_matcher = re.compile(r"^-\d+$|^-\d*\.\d+$|^-?(\d+\.?\d*|\.\d+)[,;]-?(\d+\.?\d*|\.\d+)$")
     p.formatter_class = argparse.RawDescriptionHelpFormatter
     p.add_argument("map", help=MAP_HELP)
@@ -170,8 +170,6 @@ def _print_plan_table(grid, source: str, res) -> None:
 @command("plan", help="plan a path on a map and print its metrics", args=_plan_args,
          description=_PLAN_DESCRIPTION)
 def cmd_plan(args) -> int:
-    from ibjps.planner import plan
-
     grid, start, goal = plan_query(args)
     options = dict(heuristic=args.heuristic, weight=args.weight, prune=args.prune,
                    corner_cutting=args.corner_cutting, meet=args.meet)
@@ -180,8 +178,6 @@ def cmd_plan(args) -> int:
     source = f"bundled:{name}" if name else str(Path(args.map))
     written = None
     if args.plot:
-        from ibjps.viz.paths import save_plan_png
-
         written = save_plan_png(grid, res, args.plot)
     if args.json:
         doc = {"map": source, **res.to_dict()}

@@ -7,9 +7,14 @@ import argparse
 import errno
 import json
 import sys
+from dataclasses import asdict
 from pathlib import Path
 
 from ibjps.cli._core import EXIT_OK, MAP_HELP, command, resolve_map
+from ibjps.viz.sim import save_sim_figure, save_sim_gif
+
+# The local planner and the simulator (ibjps.local, ibjps.sim: scipy's optimize, sparse and spatial) and IR-SIM
+# (optional) are imported lazily, when the command runs: other commands and ibjps --help need not load them.
 
 EXIT_NOT_REACHED = 1
 
@@ -68,16 +73,16 @@ def _args(p: argparse.ArgumentParser) -> None:
 @command("simulate", help="drive the robot with the DWA among unknown static and moving obstacles", args=_args,
          description=_DESCRIPTION)
 def cmd_simulate(args) -> int:
-    from ibjps.local.params import default_params_yaml, load_config
+    from ibjps.local.params import default_params_yaml, load_config  # lazy (see the top)
 
     if args.print_params:
         print(default_params_yaml(), end="")
         return EXIT_OK
     if args.irsim:
-        from ibjps.integrations.irsim import main_simulate
+        from ibjps.integrations.irsim import main_simulate  # lazy (see the top)
 
         return main_simulate(args)
-    from ibjps.sim.scenarios import FAMILIES
+    from ibjps.sim.scenarios import FAMILIES  # lazy (see the top)
 
     if args.family not in FAMILIES:
         raise ValueError(f"unknown scenario family {args.family!r}; valid: {', '.join(FAMILIES)}")
@@ -90,9 +95,8 @@ def cmd_simulate(args) -> int:
 
 
 def _single(args, robot, params) -> int:
-    from ibjps.sim.runner import simulate
-    from ibjps.sim.scenarios import scenario
-    from ibjps.viz.sim import save_sim_figure, save_sim_gif
+    from ibjps.sim.runner import simulate  # lazy (see the top)
+    from ibjps.sim.scenarios import OWN_MAP, scenario
 
     gif = Path(args.gif) if args.gif else None
     if gif is not None and gif.exists() and not args.overwrite:
@@ -100,8 +104,6 @@ def _single(args, robot, params) -> int:
     if args.map is None:
         sc = scenario(args.scenario or "paper30", v_max=robot.max_vel_x)
     else:
-        from ibjps.sim.scenarios import OWN_MAP
-
         grid = resolve_map(args.map)
         name = args.scenario or f"{args.family}-{args.seed}"
         if name == "paper30" or name.rpartition("-")[0] in OWN_MAP:
@@ -136,9 +138,7 @@ def _single(args, robot, params) -> int:
 
 
 def _suite(args, robot, params) -> int:
-    from dataclasses import asdict
-
-    from ibjps.sim.suite import markdown, run_suite, summarise
+    from ibjps.sim.suite import markdown, run_suite, summarise  # lazy (see the top)
 
     if args.suite < 1:
         raise ValueError("--suite needs at least 1 scenario")
