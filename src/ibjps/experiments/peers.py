@@ -17,6 +17,8 @@ configurations):
 
 A peer's answer is its dense cell path; its validity and length are judged by the caller under our model
 (:func:`ibjps.path.validity.check_cells`), never taken from the peer. Times are end to end per query.
+
+Each peer library is imported when its adapter is built (lazy: they are optional, the ``bench`` extra).
 """
 
 from __future__ import annotations

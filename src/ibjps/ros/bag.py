@@ -29,7 +29,7 @@ def is_bag(path) -> bool:
 
 
 def _rosbags(path):
-    try:
+    try:  # lazy: rosbags is the optional ``ros`` extra, needed only to read a bag
         from rosbags.highlevel import AnyReader
         from rosbags.typesys import Stores, get_typestore
     except ImportError:

@@ -1,7 +1,8 @@
 """Benchmark figures: search time against optimal length per planner, and speed-up over a baseline planner.
 
 Both on log-log axes: a thinned scatter of the queries (at most ``MAX_POINTS`` per planner, chosen evenly so
-the figure stays small) and the median per logarithmic length bin as a line. Off-screen (Agg) only.
+the figure stays small) and the median per logarithmic length bin as a line. Off-screen (Agg) only; matplotlib
+is imported inside the functions, like :mod:`ibjps.viz.maps` (lazy: slow to import, only drawing needs it).
 """
 
 from __future__ import annotations

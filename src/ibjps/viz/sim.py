@@ -6,7 +6,8 @@
 (d) linear and angular velocity over time; (e) the attitude (yaw) over time.
 
 Everything is drawn in cell coordinates on top of :func:`~ibjps.viz.draw_map` (world points are converted
-with the map's own transform), off-screen with the Agg canvas.
+with the map's own transform), off-screen with the Agg canvas; matplotlib is imported inside the functions,
+like :mod:`ibjps.viz.maps` (lazy: it is slow to import and only drawing needs it).
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import os
 from pathlib import Path
 
 import numpy as np
+from PIL import Image
 
 from ibjps.viz import style
 from ibjps.viz.maps import draw_map, new_figure
@@ -136,7 +138,6 @@ def save_sim_gif(world, result, path: str | os.PathLike, start=None, goal=None, 
     """Write an animated GIF of the run (Pillow): the map, the unknown obstacles, the moving obstacles where
     they were, the current global path, and the robot with its heading. At most ``max_frames`` frames."""
     from matplotlib.patches import Circle
-    from PIL import Image
 
     n = len(result.t)
     if n == 0:

@@ -22,6 +22,7 @@ Only numpy and scipy are needed; the script does not import ibjps.
 from __future__ import annotations
 
 import argparse
+import heapq
 import json
 import sys
 from collections import deque
@@ -126,8 +127,6 @@ def bfs_steps(blocked: np.ndarray, start, goal) -> int | None:
 
 def octile_length(blocked: np.ndarray, start, goal) -> float | None:
     """Shortest 8-connected path length (diagonal = sqrt 2, no cutting of obstacle corners), by Dijkstra."""
-    import heapq
-
     h, w = blocked.shape
     r2 = 2**0.5
     best = {tuple(start): 0.0}
