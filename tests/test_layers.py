@@ -24,6 +24,10 @@ layer instead of importing it. ``search`` sits below ``path`` as the issue's ord
 needs the other today. The two facades ``ibjps/__init__.py`` and ``ibjps/maps.py`` may import whatever they
 expose; a module importing a facade is placed as high as the highest module the facade imports (importing
 ``ibjps`` pulls in the ros layer's bag loader).
+
+Imports of ibjps inside functions are listed too: each belongs at the top of its file unless it is in
+``LAZY_IBJPS_IMPORTS`` with the reason it stays lazy (today: the CLI's subcommands, whose implementations
+load scipy, so that ``ibjps --help`` does not).
 """
 
 from __future__ import annotations
@@ -69,27 +73,47 @@ def _resolve(name: str, modules) -> str | None:
     return name or None
 
 
+def _import_targets(node, module: str, is_pkg: bool, modules, package: str) -> list[str]:
+    """The modules of ``package`` one ``import`` / ``from ... import`` statement of ``module`` names."""
+    names = []
+    if isinstance(node, ast.Import):
+        names = [a.name for a in node.names]
+    elif isinstance(node, ast.ImportFrom):
+        base = node.module or ""
+        if node.level:  # relative: from the module's package, one level up per extra dot
+            anchor = module.split(".") if is_pkg else module.split(".")[:-1]
+            anchor = anchor[:len(anchor) - (node.level - 1)]
+            base = ".".join(anchor + ([base] if base else []))
+        names = [f"{base}.{a.name}" if f"{base}.{a.name}" in modules else base for a in node.names]
+    out = []
+    for name in names:
+        if name.split(".")[0] != package:
+            continue
+        target = _resolve(name, modules)
+        if target and target != module:
+            out.append(target)
+    return out
+
+
 def imports_of(module: str, path: Path, modules, package: str = "ibjps") -> dict[str, int]:
     """The modules of ``package`` that ``module`` imports anywhere in its file -> first line number."""
     is_pkg = path.name == "__init__.py"
     out: dict[str, int] = {}
     for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"), filename=str(path))):
-        names = []
-        if isinstance(node, ast.Import):
-            names = [a.name for a in node.names]
-        elif isinstance(node, ast.ImportFrom):
-            base = node.module or ""
-            if node.level:  # relative: from the module's package, one level up per extra dot
-                anchor = module.split(".") if is_pkg else module.split(".")[:-1]
-                anchor = anchor[:len(anchor) - (node.level - 1)]
-                base = ".".join(anchor + ([base] if base else []))
-            names = [f"{base}.{a.name}" if f"{base}.{a.name}" in modules else base for a in node.names]
-        for name in names:
-            if name.split(".")[0] != package:
-                continue
-            target = _resolve(name, modules)
-            if target and target != module:
-                out.setdefault(target, node.lineno)
+        for target in _import_targets(node, module, is_pkg, modules, package):
+            out.setdefault(target, node.lineno)
+    return out
+
+
+def function_imports(module: str, path: Path, modules, package: str = "ibjps") -> dict[str, int]:
+    """The modules of ``package`` that ``module`` imports inside a function body -> first line number."""
+    is_pkg = path.name == "__init__.py"
+    out: dict[str, int] = {}
+    for fn in ast.walk(ast.parse(path.read_text(encoding="utf-8"), filename=str(path))):
+        if isinstance(fn, ast.FunctionDef | ast.AsyncFunctionDef | ast.Lambda):
+            for node in ast.walk(fn):
+                for target in _import_targets(node, module, is_pkg, modules, package):
+                    out.setdefault(target, node.lineno)
     return out
 
 
@@ -191,6 +215,40 @@ def test_no_import_from_a_lower_layer_into_a_higher_one():
     assert not stale, f"KNOWN_VIOLATIONS lists imports that are gone (remove them): {sorted(stale)}"
 
 
+# ----------------------------------------------------------------------------- imports inside functions
+#: ibjps imports inside functions that stay there, as (importer, imported module) -> why. Every other import of
+#: an ibjps module belongs at the top of the file (a lazy one hides the dependency and runs on every call). An
+#: entry here must name a real in-function import. Lazy imports of third-party packages are not checked here;
+#: where they stay lazy, the code says why (``# lazy: ...`` or a note at the top of the module).
+_CLI_START_UP = "a subcommand's implementation loads scipy (ibjps.local, ibjps.sim); ibjps --help need not"
+LAZY_IBJPS_IMPORTS: dict[tuple[str, str], str] = {
+    ("ibjps.cli.paper_cmds", "ibjps.experiments.fig12"): _CLI_START_UP,
+    ("ibjps.cli.paper_cmds", "ibjps.experiments.paper"): "its any-angle bound loads scipy.sparse; start-up",
+    ("ibjps.cli.ros_cmd", "ibjps.ros.node"): _CLI_START_UP,
+    ("ibjps.cli.simulate_cmd", "ibjps.local.params"): _CLI_START_UP,
+    ("ibjps.cli.simulate_cmd", "ibjps.integrations.irsim"): "IR-SIM is optional; and " + _CLI_START_UP,
+    ("ibjps.cli.simulate_cmd", "ibjps.sim.runner"): _CLI_START_UP,
+    ("ibjps.cli.simulate_cmd", "ibjps.sim.scenarios"): _CLI_START_UP,
+    ("ibjps.cli.simulate_cmd", "ibjps.sim.suite"): _CLI_START_UP,
+}
+#: modules whose in-function ibjps imports are not yet moved (maintained separately; remove the entry when done).
+LAZY_IBJPS_PENDING: dict[str, str] = {
+    "ibjps.ros.node": "edited by another engineer at the time of the clean-up (issue 32, item 4)",
+}
+
+
+def test_no_ibjps_import_inside_a_function_without_a_reason():
+    modules = module_files(SRC)
+    found = {(m, t): line for m, f in modules.items() for t, line in function_imports(m, f, modules).items()}
+    new = {k: v for k, v in found.items() if k not in LAZY_IBJPS_IMPORTS and k[0] not in LAZY_IBJPS_PENDING}
+    assert not new, "ibjps imported inside a function (move it to the top of the file, or list it in " \
+                    "LAZY_IBJPS_IMPORTS with the reason):\n" + "\n".join(f"{a} imports {b} at line {n}"
+                                                                      for (a, b), n in sorted(new.items()))
+    stale = set(LAZY_IBJPS_IMPORTS) - set(found)
+    assert not stale, f"LAZY_IBJPS_IMPORTS lists imports that are gone (remove them): {sorted(stale)}"
+    assert all(why.strip() for why in LAZY_IBJPS_IMPORTS.values())
+
+
 # ----------------------------------------------------------------------------- the checker itself
 def _package(tmp_path, files: dict[str, str]) -> Path:
     for rel, text in files.items():
@@ -220,3 +278,17 @@ def test_checker_finds_lazy_cycles_and_upward_imports(tmp_path):
     assert list(upward_imports(graph, layers, ("pkg",), "pkg")) == [("pkg.low.a", "pkg.high")]
     # a module importing the facade is as high as what the facade imports
     assert layer_of("pkg", graph, layers, ("pkg",), "pkg") == 0
+
+
+def test_checker_finds_imports_inside_functions(tmp_path):
+    root = _package(tmp_path, {
+        "__init__.py": "",
+        "a.py": "import pkg.b\n\n\ndef f():\n    from . import c  # lazy\n    import numpy\n    return c\n",
+        "b.py": "class K:\n    from pkg import c  # a class body runs at import: not lazy\n\n    def m(self):\n"
+                "        if True:\n            import pkg.a\n",
+        "c.py": "",
+    })
+    modules = module_files(root, "pkg")
+    assert function_imports("pkg.a", modules["pkg.a"], modules, "pkg") == {"pkg.c": 5}
+    assert function_imports("pkg.b", modules["pkg.b"], modules, "pkg") == {"pkg.a": 6}
+    assert function_imports("pkg.c", modules["pkg.c"], modules, "pkg") == {}
