@@ -17,55 +17,52 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ibjps.local.paramspec import check_fields, param
+
 
 @dataclass(frozen=True)
 class FourWheelDiffDrive:
-    """Geometry and limits of a 4WD differential robot. Every field has a unit in its name or docstring.
+    """Geometry and limits of a 4WD differential robot. Every field is declared with its unit, range and
+    meaning (:func:`~ibjps.local.paramspec.param`; listed by :func:`ibjps.local.params.parameter_table`).
 
     The defaults are the paper's: 0.206 m between the wheel centres of the two sides (its real robot) and a
     top speed of 1.5 m/s (its simulation; the real robot does 1.2 m/s).
     """
 
-    #: a = D/2, half the wheelbase (front-rear distance of the wheel centres), metres.
-    half_wheelbase_m: float = 0.10
-    #: b = H/2, half the track (left-right distance of the wheel centres), metres.
-    half_track_m: float = 0.103
-    #: forward speed limit, m/s (ROS ``max_vel_x``).
-    max_vel_x: float = 1.5
-    #: lowest forward speed the local planner may choose, m/s (ROS ``min_vel_x``; < 0 allows reversing).
-    min_vel_x: float = 0.0
-    #: angular speed limit, rad/s (ROS ``max_vel_theta``).
-    max_vel_theta: float = 2.0
-    #: linear acceleration limit, m/s^2 (ROS ``acc_lim_x``); also the braking limit.
-    acc_lim_x: float = 1.5
-    #: angular acceleration limit, rad/s^2 (ROS ``acc_lim_theta``).
-    acc_lim_theta: float = 4.0
-    #: limit on every wheel's ground speed |V_A..V_D|, m/s (the motors' limit).
-    max_wheel_vel: float = 2.0
-    #: radius of the circle that contains the robot, metres (used when ``footprint_m`` is None).
-    robot_radius: float = 0.25
-    #: optional rectangular footprint ``(length, width)`` in metres, centred on the robot's origin;
-    #: collision checks then cover the rectangle with circles (see :meth:`collision_circles`).
-    footprint_m: tuple[float, float] | None = None
-    #: speed of the back-off recovery, m/s (negative = backwards).
-    escape_vel: float = -0.2
+    half_wheelbase_m: float = param(
+        0.1, unit="m", gt=0,
+        doc="a = D/2, half the wheelbase (front-rear distance of the wheel centres), metres.")
+    half_track_m: float = param(
+        0.103, unit="m", gt=0,
+        doc="b = H/2, half the track (left-right distance of the wheel centres), metres.")
+    max_vel_x: float = param(1.5, unit="m/s", gt=0, doc="forward speed limit, m/s (ROS ``max_vel_x``).")
+    min_vel_x: float = param(
+        0.0, unit="m/s", constraint="<= max_vel_x",
+        doc="lowest forward speed the local planner may choose, m/s (ROS ``min_vel_x``; < 0 allows reversing).")
+    max_vel_theta: float = param(2.0, unit="rad/s", gt=0, doc="angular speed limit, rad/s (ROS ``max_vel_theta``).")
+    acc_lim_x: float = param(
+        1.5, unit="m/s^2", gt=0,
+        doc="linear acceleration limit, m/s^2 (ROS ``acc_lim_x``); also the braking limit.")
+    acc_lim_theta: float = param(
+        4.0, unit="rad/s^2", gt=0,
+        doc="angular acceleration limit, rad/s^2 (ROS ``acc_lim_theta``).")
+    max_wheel_vel: float = param(
+        2.0, unit="m/s", gt=0,
+        doc="limit on every wheel's ground speed |V_A..V_D|, m/s (the motors' limit).")
+    robot_radius: float = param(
+        0.25, unit="m", gt=0,
+        doc="radius of the circle that contains the robot, metres (used when ``footprint_m`` is None).")
+    footprint_m: tuple[float, float] | None = param(
+        None, unit="m", gt=0,
+        doc="optional rectangular footprint ``(length, width)`` in metres, centred on the robot's origin; collision "
+            "checks then cover the rectangle with circles (see :meth:`collision_circles`).")
+    escape_vel: float = param(-0.2, unit="m/s", lt=0, doc="speed of the back-off recovery, m/s (negative = backwards).")
 
     def __post_init__(self):
-        positive = ("half_wheelbase_m", "half_track_m", "max_vel_x", "max_vel_theta", "acc_lim_x", "acc_lim_theta",
-                    "max_wheel_vel", "robot_radius")
-        for name in positive:
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise ValueError(f"robot parameter {name} must be a positive number, got {value!r}")
-        if not (math.isfinite(self.min_vel_x) and self.min_vel_x <= self.max_vel_x):
-            raise ValueError(f"min_vel_x must be <= max_vel_x, got {self.min_vel_x!r}")
-        if not (math.isfinite(self.escape_vel) and self.escape_vel < 0):
-            raise ValueError(f"escape_vel must be a negative speed (backwards), got {self.escape_vel!r}")
-        if self.footprint_m is not None:
-            fp = tuple(float(v) for v in self.footprint_m)
-            if len(fp) != 2 or not all(math.isfinite(v) and v > 0 for v in fp):
-                raise ValueError(f"footprint_m must be (length, width) in metres, got {self.footprint_m!r}")
-            object.__setattr__(self, "footprint_m", fp)
+        check_fields(self, "robot")  # each field against its param() declaration
+        if not self.min_vel_x <= self.max_vel_x:
+            raise ValueError(f"robot parameter min_vel_x must be <= max_vel_x ({self.max_vel_x!r}), "
+                             f"got {self.min_vel_x!r}")
 
     # ------------------------------------------------------------------ Eq. (7)
     @property
