@@ -20,67 +20,90 @@ import math
 import threading
 import time
 import traceback
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import numpy as np
 
 from ibjps.grid.gridmap import GridMap
+from ibjps.local.params import GROUP_TITLES, config_from_dict, parameter_table
+from ibjps.local.paramspec import ParamSpec, check_fields, param, specs
 
-__all__ = ["NodeParams", "nearest_free_cell", "plan_between", "run", "scan_to_world", "split_params"]
+__all__ = ["NodeParams", "nearest_free_cell", "node_parameter_table", "plan_between", "ros2_parameter_descriptors",
+           "ros_parameter_table", "run", "scan_to_world", "split_params"]
 
 
 # --------------------------------------------------------------------------- parameters
 @dataclass(frozen=True)
 class NodeParams:
-    """Parameters of the node itself (the planners' parameters are those of ``ibjps.local``'s YAML)."""
+    """Parameters of the node itself (the planners' parameters are those of ``ibjps.local``'s YAML), declared
+    like them (:func:`~ibjps.local.paramspec.param`; listed by :func:`node_parameter_table`)."""
 
-    #: frame of the map, of the published plan and of accepted goals (an empty frame_id counts as this one).
-    global_frame: str = "map"
-    #: frames whose Odometry poses are taken as poses in ``global_frame`` (e.g. ``[odom]`` where odom and map
-    #: coincide, as in a simulator). Odometry in any other frame is logged and ignored (the node has no tf).
-    odom_frames: tuple[str, ...] = ()
-    #: subscribe ``scan`` and mark its hits as obstacles (the LaserScan must be in the robot's base frame,
-    #: placed by ``laser_x``/``laser_y``/``laser_yaw``).
-    use_scan: bool = True
-    #: pose of the laser in the robot's base frame, metres and radians.
-    laser_x: float = 0.0
-    laser_y: float = 0.0
-    laser_yaw: float = 0.0
-    #: OccupancyGrid cell rule: occupancy/100 >= occupied_thresh is occupied, < free_thresh free, else unknown.
-    occupied_thresh: float = 0.65
-    free_thresh: float = 0.196
-    #: what unknown cells (-1, and values between the thresholds) become: "blocked" or "free".
-    unknown: str = "blocked"
-    #: an Odometry older than this (seconds) is no pose: the robot brakes and a goal waits for a fresh one.
-    odom_timeout: float = 1.0
+    global_frame: str = param(
+        "map", unit="",
+        doc="frame of the map, of the published plan and of accepted goals (an empty frame_id counts as this one).")
+    odom_frames: tuple[str, ...] = param(
+        (), unit="",
+        doc="frames whose Odometry poses are taken as poses in ``global_frame`` (e.g. ``[odom]`` where odom and map "
+            "coincide, as in a simulator). Odometry in any other frame is logged and ignored (the node has no tf).")
+    use_scan: bool = param(
+        True, unit="",
+        doc="subscribe ``scan`` and mark its hits as obstacles (the LaserScan must be in the robot's base frame, "
+            "placed by ``laser_x``/``laser_y``/``laser_yaw``).")
+    laser_x: float = param(0.0, unit="m", doc="x of the laser in the robot's base frame.")
+    laser_y: float = param(0.0, unit="m", doc="y of the laser in the robot's base frame.")
+    laser_yaw: float = param(0.0, unit="rad", doc="yaw of the laser in the robot's base frame.")
+    occupied_thresh: float = param(
+        0.65, unit="1", ge=0, le=1, constraint="> free_thresh",
+        doc="OccupancyGrid cell rule: occupancy/100 >= occupied_thresh is occupied.")
+    free_thresh: float = param(
+        0.196, unit="1", ge=0, le=1, constraint="< occupied_thresh",
+        doc="OccupancyGrid cell rule: occupancy/100 < free_thresh is free; between the two thresholds, unknown.")
+    unknown: str = param(
+        "blocked", unit="", choices=("blocked", "free"),
+        doc='what unknown cells (-1, and values between the thresholds) become: "blocked" or "free".')
+    odom_timeout: float = param(
+        1.0, unit="s", gt=0,
+        doc="an Odometry older than this is no pose: the robot brakes and a goal waits for a fresh one.")
 
     def __post_init__(self):
-        object.__setattr__(self, "odom_frames", tuple(str(f) for f in self.odom_frames))
-        for name in ("laser_x", "laser_y", "laser_yaw", "occupied_thresh", "free_thresh", "odom_timeout"):
-            value = float(getattr(self, name))
-            if not math.isfinite(value):
-                raise ValueError(f"{name} must be a finite number, got {getattr(self, name)!r}")
-            object.__setattr__(self, name, value)
-        if not 0.0 <= self.free_thresh < self.occupied_thresh <= 1.0:
-            raise ValueError("need 0 <= free_thresh < occupied_thresh <= 1")
-        if self.unknown not in ("blocked", "free"):
-            raise ValueError(f"unknown must be 'blocked' or 'free', got {self.unknown!r}")
-        if self.odom_timeout <= 0:
-            raise ValueError("odom_timeout must be positive (seconds)")
+        check_fields(self, "node", to_float=True)  # each field against its param() declaration
+        if not self.free_thresh < self.occupied_thresh:
+            raise ValueError(f"node parameters need 0 <= free_thresh < occupied_thresh <= 1, got free_thresh "
+                             f"{self.free_thresh!r} and occupied_thresh {self.occupied_thresh!r}")
 
 
-NODE_KEYS = frozenset(f.name for f in fields(NodeParams))
+#: group -> title of :func:`ros_parameter_table`'s rows, in its order
+ROS_GROUP_TITLES = {**GROUP_TITLES, "node": "ROS node (NodeParams; ibjps ros only)"}
+
+
+def node_parameter_table() -> list[ParamSpec]:
+    """The node's own parameters (group ``node``) as :class:`~ibjps.local.paramspec.ParamSpec` rows."""
+    return specs(NodeParams, "node")
+
+
+def ros_parameter_table() -> list[ParamSpec]:
+    """Every parameter the node accepts: the planners' (``robot``, ``dwa``:
+    :func:`ibjps.local.params.parameter_table`), then its own (``node``)."""
+    return [*parameter_table(), *node_parameter_table()]
+
+
+def ros2_parameter_descriptors() -> list[dict]:
+    """Every parameter the node accepts as plain ``rcl_interfaces/msg/ParameterDescriptor`` data (name,
+    type, description with unit, range; see :meth:`~ibjps.local.paramspec.ParamSpec.ros2_descriptor`),
+    for a ROS 2 node to declare; imports no ROS module."""
+    return [spec.ros2_descriptor() for spec in ros_parameter_table()]
+
+
+NODE_KEYS = frozenset(spec.name for spec in node_parameter_table())
 
 
 def split_params(doc: dict | None, source: str = "parameters"):
-    """``(NodeParams, robot, dwa_params)`` from one flat mapping: the node's own keys, and the planners'
-    keys (``ibjps.local.config_from_dict``: an unknown name is an error). Raises ``ValueError``."""
-    from ibjps.local import config_from_dict
-
+    """``(NodeParams, robot, dwa_params)`` from one flat mapping: the node's own keys (those of
+    :func:`node_parameter_table`; a single name where a list of names is declared counts as that list), and
+    the planners' keys (``ibjps.local.config_from_dict``: an unknown name is an error). Raises
+    ``ValueError``."""
     doc = dict(doc or {})
     node_kw = {k: doc.pop(k) for k in list(doc) if k in NODE_KEYS}
-    if isinstance(node_kw.get("odom_frames"), str):
-        node_kw["odom_frames"] = [node_kw["odom_frames"]]
     try:
         node = NodeParams(**node_kw)
     except (TypeError, ValueError) as exc:
