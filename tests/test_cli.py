@@ -23,7 +23,7 @@ def test_version(capsys):
 
 #: every subcommand in the order of ``ibjps --help`` (the import order in ibjps/cli/__init__.py): a
 #: registration module dropped from that list, or a command renamed, shows here
-COMMANDS = ["info", "convert", "maps", "demo", "paper", "plan", "simulate", "bench", "ros"]
+COMMANDS = ["info", "convert", "maps", "demo", "paper", "plan", "simulate", "bench", "ros", "params"]
 
 
 def test_every_command_registered_in_help_order(capsys):

@@ -1,24 +1,11 @@
 """The local planner's parameters: one YAML file of names, units and defaults, read back strictly."""
 
-import dataclasses
-
 import pytest
 
-from ibjps.local import DEFAULT_PARAMS_FILE, DWAParams, FourWheelDiffDrive, default_params_yaml, load_config
+from ibjps.local import DEFAULT_PARAMS_FILE, DWAParams, FourWheelDiffDrive, load_config
 
-
-def test_the_shipped_defaults_file_is_generated_from_the_dataclasses():
-    # regenerate with: python -m ibjps.local.params
-    assert DEFAULT_PARAMS_FILE.read_text(encoding="utf-8") == default_params_yaml()
-
-
-def test_every_parameter_is_documented_with_its_default():
-    text = default_params_yaml()
-    for cls in (FourWheelDiffDrive, DWAParams):
-        for f in dataclasses.fields(cls):
-            line = next(li for li in text.splitlines() if li.startswith(f"{f.name}:"))
-            i = text.splitlines().index(line)
-            assert text.splitlines()[i - 1].startswith("#"), f"{f.name} has no documentation line"
+# That the shipped defaults file is generated from the declarations, with unit, range and meaning of every
+# parameter, is checked with the rest of the parameter table in test_params_table.py.
 
 
 def test_loading_the_defaults_file_gives_the_defaults():

@@ -15,6 +15,9 @@ from ibjps.cli import bench_cmd as _bench_cmd  # noqa: E402,F401  (registers ben
 from ibjps.cli import ros_cmd as _ros_cmd  # noqa: E402,F401  (registers ros)
 
 # isort: split
+from ibjps.cli import params_cmd as _params_cmd  # noqa: E402,F401  (registers params; last in --help)
+
+# isort: split
 from ibjps.cli._core import COMMANDS, EXIT_OK, EXIT_USER_ERROR, PROG, build_parser, command, main, resolve_map
 from ibjps.cli._core import user_error_message as user_error_message
 from ibjps.cli.paper_cmds import run_demo as run_demo
