@@ -31,6 +31,8 @@ from numba import njit
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from ibjps.path.metrics import path_length
+
 __all__ = ["AnyAngleOracle", "any_angle_length", "convex_corners", "polyline_length", "segment_visible"]
 
 #: Default limit on the number of convex corners (graph nodes); building is O(N^2) pair checks.
@@ -64,6 +66,25 @@ def convex_corners(blocked: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return points, quadrant
 
 
+@njit(cache=True, inline="always")
+def _line_t(line, p, d_other, D):
+    """The segment parameter (times ``D``) where it meets grid line ``line`` of one axis, ``D + 1`` when that is
+    not before its end (``p`` its start on that axis, ``d_other`` its extent on the other, at least 1)."""
+    n = abs(line - p) * d_other
+    return n if n < D else D + 1
+
+
+@njit(cache=True, inline="always")
+def _first_line(p, a, s, d_other, D):
+    """The first grid line (even coordinate) strictly beyond ``p`` along one axis of a segment of extent ``a``
+    and direction ``s`` on that axis, and its :func:`_line_t`; (0, D + 1) when the segment does not move along
+    it."""
+    if a == 0:
+        return 0, D + 1
+    line = p + s if p % 2 != 0 else p + 2 * s
+    return line, _line_t(line, p, d_other, D)
+
+
 @njit(cache=True)
 def _visible(bp, px, py, qx, qy):
     """Exact visibility between doubled-coordinate points p and q on the padded blocked grid ``bp``
@@ -81,24 +102,9 @@ def _visible(bp, px, py, qx, qy):
     Dx = ax if ax > 0 else 1
     Dy = ay if ay > 0 else 1
     D = Dx * Dy  # t = n / D along the segment
-    big = D + 1
-    # next vertical grid line (even X) strictly beyond px in the direction of travel
-    if ax > 0:
-        X = px + sx if px % 2 != 0 else px + 2 * sx
-        nxv = abs(X - px) * Dy
-        if nxv >= D:
-            nxv = big
-    else:
-        X = 0
-        nxv = big
-    if ay > 0:
-        Y = py + sy if py % 2 != 0 else py + 2 * sy
-        nyv = abs(Y - py) * Dx
-        if nyv >= D:
-            nyv = big
-    else:
-        Y = 0
-        nyv = big
+    # the next vertical (even X) and horizontal (even Y) grid lines strictly beyond p in the direction of travel
+    X, nxv = _first_line(px, ax, sx, Dy, D)
+    Y, nyv = _first_line(py, ay, sy, Dx, D)
     prev = 0
     D2 = 2 * D
     D4 = 4 * D
@@ -136,14 +142,10 @@ def _visible(bp, px, py, qx, qy):
                 return False
         if nxv == nxt:
             X += 2 * sx
-            nxv = abs(X - px) * Dy
-            if nxv >= D:
-                nxv = big
+            nxv = _line_t(X, px, Dy, D)
         if nyv == nxt:
             Y += 2 * sy
-            nyv = abs(Y - py) * Dx
-            if nyv >= D:
-                nyv = big
+            nyv = _line_t(Y, py, Dx, D)
         prev = nxt
 
 
@@ -194,12 +196,9 @@ def segment_visible(blocked: np.ndarray, p, q) -> bool:
     return bool(_visible(bp, int(p[0]), int(p[1]), int(q[0]), int(q[1])))
 
 
-def polyline_length(points) -> float:
-    """Euclidean length of a polyline ((k, 2) points)."""
-    p = np.asarray(points, dtype=float)
-    if len(p) < 2:
-        return 0.0
-    return float(np.hypot(*np.diff(p, axis=0).T).sum())
+#: Euclidean length of a polyline ((k, 2) points): :func:`ibjps.path.metrics.path_length`, under the name this
+#: module exports.
+polyline_length = path_length
 
 
 class AnyAngleOracle:

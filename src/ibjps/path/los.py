@@ -27,15 +27,18 @@ def _next_crossing(ix, iy, nx, ny):
     return -1 if lhs < rhs else (1 if lhs > rhs else 0)
 
 
+@njit(cache=True, inline="always")
+def _steps(ax, ay, bx, by):
+    """From cell a to cell b: the step on each axis (-1, 0 or 1) and the number of cells to go, (sx, sy, nx, ny)."""
+    dx = bx - ax
+    dy = by - ay
+    return (dx > 0) - (dx < 0), (dy > 0) - (dy < 0), abs(dx), abs(dy)
+
+
 @njit(cache=True)
 def los_padded(pas, Wp, ax, ay, bx, by):
     """Line of sight on a padded grid (``pas[(y+1)*Wp + x+1] != 0`` = free) between map cells a and b."""
-    dx = bx - ax
-    dy = by - ay
-    sx = (dx > 0) - (dx < 0)
-    sy = (dy > 0) - (dy < 0)
-    nx = abs(dx)
-    ny = abs(dy)
+    sx, sy, nx, ny = _steps(ax, ay, bx, by)
     x = ax
     y = ay
     if pas[(y + 1) * Wp + x + 1] == 0:
@@ -66,12 +69,7 @@ def los_padded(pas, Wp, ax, ay, bx, by):
 def segment_cells(ax, ay, bx, by):
     """The cells whose squares the open segment between cell centres a and b passes through, in order
     (an exact corner crossing steps diagonally). Returns an (n, 2) int64 array including a and b."""
-    dx = bx - ax
-    dy = by - ay
-    sx = (dx > 0) - (dx < 0)
-    sy = (dy > 0) - (dy < 0)
-    nx = abs(dx)
-    ny = abs(dy)
+    sx, sy, nx, ny = _steps(ax, ay, bx, by)
     out = np.empty((nx + ny + 1, 2), dtype=np.int64)
     x = ax
     y = ay
