@@ -1,4 +1,4 @@
-"""Path measures shared by every layer: length, turning points, dense cells."""
+"""Path measures shared by every layer: length, arc length, turning points, dense cells."""
 
 from __future__ import annotations
 
@@ -34,11 +34,18 @@ def length_and_turns(wps):
 
 
 def path_length(waypoints) -> float:
-    """Euclidean length (cells) along the waypoints."""
+    """Euclidean length along the (K, 2) waypoints, in their units (cells for cells, metres for world points)."""
     w = np.asarray(waypoints, dtype=float).reshape(-1, 2)
     if len(w) < 2:
         return 0.0
     return float(np.hypot(*np.diff(w, axis=0).T).sum())
+
+
+def arc_lengths(points) -> np.ndarray:
+    """The length along the (K, 2) polyline ``points`` up to each of its points ((K,) floats, 0 first), in their
+    units; the last is :func:`path_length`."""
+    p = np.asarray(points, dtype=float).reshape(-1, 2)
+    return np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(p, axis=0).T))])
 
 
 def turning_points(waypoints) -> int:

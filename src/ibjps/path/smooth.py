@@ -26,6 +26,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from ibjps.path.metrics import path_length
+
 __all__ = ["SmoothPath", "smooth"]
 
 #: tolerance (cells) by which blocked squares are grown in the exact tests: points on a cell boundary
@@ -367,7 +369,7 @@ def smooth(path_or_result, grid, *, max_fraction: float = 0.5, max_cut_m: float 
     too_tight = False
     if min_turn_radius_m is not None:
         too_tight = kept > 0 or (max_k > 0 and 1.0 / max_k < min_turn_radius_m)
-    length_m = float(np.hypot(*np.diff(world, axis=0).T).sum()) if n >= 2 else 0.0
+    length_m = path_length(world)
     return SmoothPath(
         points=world, cells_xy=xy, heading=heading, curvature=curvature, length_m=length_m,
         max_curvature=max_k, corners_smoothed=len(curve_par), corners_kept=kept,

@@ -49,6 +49,7 @@ from ibjps.local.costmap import LocalMap
 from ibjps.local.navigator import densify
 from ibjps.local.params import DWAParams
 from ibjps.local.robot import FourWheelDiffDrive
+from ibjps.path.metrics import arc_lengths, path_length
 from ibjps.path.smooth import smooth
 from ibjps.planner import plan
 from ibjps.sim.oracle import earliest_arrival
@@ -94,7 +95,7 @@ def _reachable(grid: GridMap, blocked: np.ndarray, a, b) -> bool:
 
 def _place_static(grid, path_xy, fractions, start_cell, goal_cell, keep_away_m) -> np.ndarray:
     """Cells of the path at the given arc fractions (skipping those near start/goal or disconnecting)."""
-    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path_xy, axis=0).T))])
+    s = arc_lengths(path_xy)
     blocked = grid.blocked.copy()
     sx, sy = grid.cell_to_world(*start_cell)
     gx, gy = grid.cell_to_world(*goal_cell)
@@ -121,7 +122,7 @@ def _crossing(grid, truth_blocked, path_xy, fraction, half_m, max_half_len_m, av
     (up to ``max_half_len_m`` each side); None when there is no room, or when a square of half side
     ``half_m`` on it could touch one on an earlier track (``others``: (points, half side) pairs)."""
     truth = LocalMap(grid.replace(blocked=truth_blocked))
-    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path_xy, axis=0).T))])
+    s = arc_lengths(path_xy)
     i = min(len(s) - 2, int(np.searchsorted(s, fraction * s[-1])))
     p = path_xy[i]
     d = path_xy[i + 1] - path_xy[i]
@@ -225,7 +226,7 @@ def _shuttles(rng, seed, grid, v_max) -> SimScenario:
                 speed = float(rng.uniform(0.2, 1.0) * v_max)
                 moving.append(MovingObstacle(track[0], track[1], speed, half, float(rng.uniform(0, 2 * L / speed))))
                 break
-    s = float(np.sum(np.hypot(*np.diff(path, axis=0).T)))
+    s = path_length(path)
     yaw = float(rng.uniform(-math.pi, math.pi))
     return SimScenario(f"random-{seed}", grid, (sx, sy, yaw), (gx, gy), unknown, tuple(moving),
                        max_time_s=30.0 + 4.0 * s / v_max, seed=seed)
@@ -256,7 +257,7 @@ ROUTE_POINTS = 12
 
 
 def _time_limit(path_xy, v_max) -> float:
-    return TIME_BASE_S + TIME_PER_PATH_FACTOR * float(np.sum(np.hypot(*np.diff(path_xy, axis=0).T))) / v_max
+    return TIME_BASE_S + TIME_PER_PATH_FACTOR * path_length(path_xy) / v_max
 
 
 def _bundled_start_goal(rng, grid):
@@ -366,7 +367,7 @@ def _static(rng, seed, grid, v_max) -> SimScenario:
     cells = [tuple(c) for c in singles]
     sx, sy = grid.cell_to_world(*a)
     gx, gy = grid.cell_to_world(*b)
-    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
+    s = arc_lengths(path)
     for _ in range(int(rng.integers(1, 4))):  # boxes of several cells, on the path or beside it
         w, h = int(rng.integers(1, 4)), int(rng.integers(2, 4))
         if rng.random() < 0.5:

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ibjps.path.metrics import path_length
 from ibjps.viz import style
 from ibjps.viz.maps import draw_map, new_figure
 
@@ -68,8 +69,7 @@ def save_smoothing_png(grid, result, smooth_path, path: str | os.PathLike, dpi: 
     w, h = fig.get_size_inches()
     fig.set_size_inches(2 * w, h)
     ax1, ax2 = fig.subplots(1, 2)
-    length_before = float(np.hypot(*np.diff(np.asarray(smooth_path.waypoints, float), axis=0).T).sum())
-    length_before *= grid.resolution
+    length_before = path_length(smooth_path.waypoints) * grid.resolution
     turns = smooth_path.corners_smoothed + smooth_path.corners_kept
     draw_smoothing(grid, result, smooth_path, ax=ax1, after=False,
                    title=f"(a) before: {turns} turning points, {length_before:.2f} m")
