@@ -27,7 +27,7 @@ expose; a module importing a facade is placed as high as the highest module the 
 
 Imports of ibjps inside functions are listed too: each belongs at the top of its file unless it is in
 ``LAZY_IBJPS_IMPORTS`` with the reason it stays lazy (today: the CLI's subcommands, whose implementations
-load scipy, so that ``ibjps --help`` does not).
+load scipy or multiprocessing, so that ``ibjps --help`` does not).
 """
 
 from __future__ import annotations
@@ -222,6 +222,8 @@ def test_no_import_from_a_lower_layer_into_a_higher_one():
 #: where they stay lazy, the code says why (``# lazy: ...`` or a note at the top of the module).
 _CLI_START_UP = "a subcommand's implementation loads scipy (ibjps.local, ibjps.sim); ibjps --help need not"
 LAZY_IBJPS_IMPORTS: dict[tuple[str, str], str] = {
+    ("ibjps.cli.bench_cmd", "ibjps.experiments.bench"): "its executors load multiprocessing and concurrent.futures, "
+                                                        "~8 % of ibjps --help",
     ("ibjps.cli.paper_cmds", "ibjps.experiments.fig12"): _CLI_START_UP,
     ("ibjps.cli.paper_cmds", "ibjps.experiments.paper"): "its any-angle bound loads scipy.sparse; start-up",
     ("ibjps.cli.ros_cmd", "ibjps.ros.node"): _CLI_START_UP,

@@ -7,7 +7,6 @@ import argparse
 import sys
 
 from ibjps.cli._core import EXIT_OK, command
-from ibjps.experiments import bench
 from ibjps.experiments.peers import PEER_NAMES
 from ibjps.search.presets import algorithm_names
 
@@ -95,6 +94,8 @@ def _split(text: str) -> tuple[str, ...]:
 @command("bench", help="run MovingAI benchmark scenarios, check every path, write CSV/JSON/Markdown/plots",
          args=_bench_args, description=_DESCRIPTION)
 def cmd_bench(args) -> int:
+    from ibjps.experiments import bench  # lazy: its executors load multiprocessing (~8 % of ibjps --help)
+
     spec = bench.BenchSpec(
         inputs=tuple(args.inputs), algorithms=bench.check_algorithms(_split(args.algorithms)),
         buckets=bench.parse_buckets(args.buckets), limit=args.limit, seed=args.seed, repeats=args.repeats,
