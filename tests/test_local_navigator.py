@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 import ibjps
-from ibjps.local import LocalMap, Navigator, densify
+from ibjps.local import LocalMap, Navigator, resample_polyline
 from ibjps.local.params import DWAParams
 from ibjps.local.path_follow import PathFollower
 from ibjps.sim.runner import simulate
@@ -56,8 +56,8 @@ def test_progress_along_the_path_never_goes_back():
         assert p0 != p1 or i1 >= i0
 
 
-def test_densify_bounds_the_spacing_and_keeps_the_corners():
-    pts = densify([[0, 0], [10, 0], [10, 3]], 0.5)
+def test_resample_polyline_bounds_the_spacing_and_keeps_the_corners():
+    pts = resample_polyline([[0, 0], [10, 0], [10, 3]], 0.5)
     assert np.all(np.hypot(*np.diff(pts, axis=0).T) <= 0.5 + 1e-12)
     assert any(np.allclose(p, [10, 0]) for p in pts) and np.allclose(pts[-1], [10, 3])
 

@@ -18,8 +18,10 @@ import math
 
 import numpy as np
 from numba import njit
+from scipy import ndimage
 
 from ibjps.grid.gridmap import GridMap
+from ibjps.path.los import dda_start, dda_step
 
 SQRT1_2 = math.sqrt(0.5)
 
@@ -73,13 +75,22 @@ def point_clearance(blocked, dist_lb, gx, gy, cap):
 
 
 @njit(cache=True, inline="always")
-def _pt_seg(px, py, ax, ay, bx, by):
-    dx, dy = bx - ax, by - ay
-    L2 = dx * dx + dy * dy
-    t = 0.0
+def segment_projection(px, py, ax, ay, ex, ey):
+    """Where the point p comes nearest the segment from a along e = b - a: the fraction u in [0, 1] (0 for a
+    segment of no length). The one point-to-segment rule of the local planner (the DWA kernel, the clearance
+    kernels and the navigator's turn test use it)."""
+    L2 = ex * ex + ey * ey
     if L2 > 0.0:
-        t = min(1.0, max(0.0, ((px - ax) * dx + (py - ay) * dy) / L2))
-    return math.hypot(px - ax - t * dx, py - ay - t * dy)
+        return min(1.0, max(0.0, ((px - ax) * ex + (py - ay) * ey) / L2))
+    return 0.0
+
+
+@njit(cache=True, inline="always")
+def point_segment_distance(px, py, ax, ay, bx, by):
+    """Distance from point p to segment a-b (any units)."""
+    ex, ey = bx - ax, by - ay
+    u = segment_projection(px, py, ax, ay, ex, ey)
+    return math.hypot(px - ax - u * ex, py - ay - u * ey)
 
 
 @njit(cache=True, inline="always")
@@ -122,8 +133,10 @@ def segment_square_distance(ax, ay, bx, by, x, y):
     if meets:
         return 0.0
     d = min(_pt_box(ax, ay, x, y), _pt_box(bx, by, x, y))
-    d = min(d, _pt_seg(x - 0.5, y - 0.5, ax, ay, bx, by), _pt_seg(x + 0.5, y - 0.5, ax, ay, bx, by))
-    return min(d, _pt_seg(x - 0.5, y + 0.5, ax, ay, bx, by), _pt_seg(x + 0.5, y + 0.5, ax, ay, bx, by))
+    d = min(d, point_segment_distance(x - 0.5, y - 0.5, ax, ay, bx, by),
+            point_segment_distance(x + 0.5, y - 0.5, ax, ay, bx, by))
+    return min(d, point_segment_distance(x - 0.5, y + 0.5, ax, ay, bx, by),
+               point_segment_distance(x + 0.5, y + 0.5, ax, ay, bx, by))
 
 
 @njit(cache=True)
@@ -175,31 +188,6 @@ def prune_with_clearance(blocked, cells, clearance_cells):
 def _clearances(blocked, dist_lb, gxs, gys, cap, out):
     for i in range(gxs.shape[0]):
         out[i] = point_clearance(blocked, dist_lb, gxs[i], gys[i], cap)
-
-
-@njit(cache=True, inline="always")
-def dda_start(ax, ay, dx, dy):
-    """Start of a grid traversal (Amanatides-Woo) from (ax, ay) along (dx, dy), grid units: the first cell
-    ``(ix, iy)``, the steps ``(sx, sy)``, the ray parameter between two x / y cell borders ``(tdx, tdy)`` and
-    the parameter of the first x / y border ``(tx, ty)``. Ties step in y (callers test ``tx < ty``)."""
-    ix = int(math.floor(ax + 0.5))
-    iy = int(math.floor(ay + 0.5))
-    sx = 1 if dx > 0 else -1
-    sy = 1 if dy > 0 else -1
-    tdx = abs(1.0 / dx) if dx != 0.0 else 1e300
-    tdy = abs(1.0 / dy) if dy != 0.0 else 1e300
-    tx = ((ix + 0.5 * sx) - ax) / dx if dx != 0.0 else 1e300
-    ty = ((iy + 0.5 * sy) - ay) / dy if dy != 0.0 else 1e300
-    return ix, iy, sx, sy, tdx, tdy, tx, ty
-
-
-@njit(cache=True, inline="always")
-def dda_step(ix, iy, sx, sy, tdx, tdy, tx, ty):
-    """One step of the traversal :func:`dda_start` began: the next cell ``(ix, iy)`` and the updated border
-    parameters ``(tx, ty)``."""
-    if tx < ty:
-        return ix + sx, iy, tx + tdx, ty
-    return ix, iy + sy, tx, ty + tdy
 
 
 @njit(cache=True)
@@ -417,8 +405,6 @@ class LocalMap:
 
     @staticmethod
     def _fields(blocked: np.ndarray):
-        from scipy import ndimage
-
         padded = np.pad(~blocked, 1, constant_values=False)
         dist = ndimage.distance_transform_edt(padded)[1:-1, 1:-1]
         return np.ascontiguousarray(blocked), np.ascontiguousarray(dist)

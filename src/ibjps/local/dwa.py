@@ -54,9 +54,10 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from ibjps.local.costmap import SQRT1_2, LocalMap, point_clearance, segment_clearance, world_to_grid
+from ibjps.local.costmap import SQRT1_2, LocalMap, point_clearance, segment_clearance, segment_projection, world_to_grid
 from ibjps.local.params import DWAParams
 from ibjps.local.robot import FourWheelDiffDrive
+from ibjps.path.metrics import arc_lengths
 
 
 @njit(cache=True, inline="always")
@@ -327,10 +328,7 @@ def evaluate(x0, y0, th0, vs, ws, vts, wts, dv, dw, dt, steps, circles, blocked,
                     # the obstacle is within moving[q, step_k, 4] of the segment a-b at this step
                     ax, ay = moving[q, step_k, 0], moving[q, step_k, 1]
                     ex, ey = moving[q, step_k, 2] - ax, moving[q, step_k, 3] - ay
-                    L2 = ex * ex + ey * ey
-                    u = 0.0
-                    if L2 > 0.0:
-                        u = min(1.0, max(0.0, ((px - ax) * ex + (py - ay) * ey) / L2))
+                    u = segment_projection(px, py, ax, ay, ex, ey)
                     # between two steps the two move apart by at most `rel`; half of it on the radius keeps
                     # them apart in between as well
                     rel = (abs(v) + abs(w) * lever[k] + moving[q, step_k, 5]) * dt
@@ -372,10 +370,7 @@ def evaluate(x0, y0, th0, vs, ws, vts, wts, dv, dw, dt, steps, circles, blocked,
         for j in range(m - 1):
             ax, ay = path_xy[j, 0], path_xy[j, 1]
             ex, ey = path_xy[j + 1, 0] - ax, path_xy[j + 1, 1] - ay
-            L2 = ex * ex + ey * ey
-            u = 0.0
-            if L2 > 0.0:
-                u = min(1.0, max(0.0, ((x - ax) * ex + (y - ay) * ey) / L2))
+            u = segment_projection(x, y, ax, ay, ex, ey)
             d = math.hypot(x - ax - u * ex, y - ay - u * ey)
             if d < dpath:
                 dpath = d
@@ -593,7 +588,7 @@ class DWAPlanner:
         path = np.ascontiguousarray(np.asarray(path_xy, dtype=np.float64).reshape(-1, 2))
         if len(path) == 0:
             path = np.array([[float(c) for c in local_goal]])
-        path_s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
+        path_s = arc_lengths(path)
         moving = self.predicted(moving)
         gx, gy = (float(c) for c in local_goal)
         n = len(V)

@@ -19,12 +19,13 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy import ndimage
 
 from ibjps.grid.gridmap import GridMap
 from ibjps.local.costmap import SQRT1_2, LocalMap, prune_with_clearance, segment_clearance
 from ibjps.local.params import DWAParams
 from ibjps.local.robot import FourWheelDiffDrive
-from ibjps.path.metrics import dense_cells
+from ibjps.path.metrics import arc_lengths, dense_cells
 from ibjps.path.smooth import smooth
 from ibjps.planner import Planner
 from ibjps.search.presets import resolve
@@ -47,7 +48,7 @@ class GlobalPath:
         return float(self.s[-1])
 
 
-def densify(points, spacing: float) -> np.ndarray:
+def resample_polyline(points, spacing: float) -> np.ndarray:
     """The polyline ``points`` with extra points so that no two consecutive ones are farther apart than
     ``spacing`` (a sparse JPS path has waypoints tens of metres apart; a local goal needs finer steps)."""
     pts = np.asarray(points, dtype=float).reshape(-1, 2)
@@ -99,8 +100,6 @@ class GlobalPathProvider:
     def exists(self, blocked: np.ndarray, pose, goal_xy) -> bool:
         """The robot's cell and the goal's are connected on ``blocked`` (4-connected components: a diagonal
         move that cuts no corner needs both cardinal cells beside it free, so they are the planner's)."""
-        from scipy import ndimage
-
         start = free_cell_near(self.grid, pose[0], pose[1], blocked)
         goal = self.grid.world_to_cell(*goal_xy)
         if start is None or blocked[goal[1], goal[0]]:
@@ -148,9 +147,9 @@ class GlobalPathProvider:
                 pts = sp.points
         except ValueError:  # a degenerate path: follow the waypoints themselves
             pass
-        pts = densify(np.concatenate([pts, [list(goal_xy)]]), res_m / 2)
+        pts = resample_polyline(np.concatenate([pts, [list(goal_xy)]]), res_m / 2)
         pts = self._join(blocked, pose, pts, clearance)
-        s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
+        s = arc_lengths(pts)
         return GlobalPath(pts, s, waypoints, float(t))
 
     def _join(self, blocked: np.ndarray, pose, pts: np.ndarray, clearance: float) -> np.ndarray:
@@ -168,4 +167,4 @@ class GlobalPathProvider:
             if segment_clearance(blocked, g_here[0], g_here[1], g_head[m, 0], g_head[m, 1], need + 1e-6) >= need:
                 k = m
                 break
-        return densify(np.concatenate([[here], pts[k:]]), self.grid.resolution / 2)
+        return resample_polyline(np.concatenate([[here], pts[k:]]), self.grid.resolution / 2)

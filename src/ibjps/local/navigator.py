@@ -41,9 +41,9 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ibjps.grid.gridmap import GridMap
-from ibjps.local.costmap import LocalMap, behind_surface
+from ibjps.local.costmap import LocalMap, behind_surface, point_segment_distance
 from ibjps.local.dwa import MARGIN_SLACK_M, DWAPlanner, DWAResult, trajectory_free
-from ibjps.local.global_path import GlobalPath, GlobalPathProvider, densify
+from ibjps.local.global_path import GlobalPath, GlobalPathProvider, resample_polyline
 from ibjps.local.occlusion import blind_speed_limit
 from ibjps.local.params import DWAParams
 from ibjps.local.path_follow import PathFollower
@@ -54,7 +54,7 @@ from ibjps.local.tracker import KalmanTracker
 from ibjps.local.waiting import go_round, swept_cells, wait_time
 
 __all__ = ["DRIVING", "FAILED", "GOAL_REACHED", "IDLE", "RECOVERING", "GlobalPath", "NavCommand", "Navigator",
-           "densify"]
+           "resample_polyline"]
 
 DRIVING = "driving"
 GOAL_REACHED = "goal_reached"
@@ -448,12 +448,10 @@ class Navigator:
         turn = abs(err) / r.max_vel_theta + r.max_vel_theta / r.acc_lim_theta
         times = np.linspace(self.params.control_period, turn + self.params.control_period, 12)
         pred = self.predictor.predict(self.moving, times, now=self.t)
-        # distance from the robot to each predicted capsule (segment a-b) at each time
-        a, e = pred[:, :, 0:2], pred[:, :, 2:4] - pred[:, :, 0:2]
-        rel = np.array(pose[:2]) - a
-        u = np.clip(np.sum(rel * e, axis=2) / np.maximum(np.sum(e * e, axis=2), 1e-12), 0.0, 1.0)
-        d = np.hypot(rel[:, :, 0] - u * e[:, :, 0], rel[:, :, 1] - u * e[:, :, 1])
-        return bool(np.all(d >= pred[:, :, 4] + r.outer_radius_m + self.params.safety_margin))
+        keep = r.outer_radius_m + self.params.safety_margin
+        # the robot against each predicted capsule (within radius of segment a-b) at each time
+        return all(point_segment_distance(pose[0], pose[1], *cap[:4]) >= cap[4] + keep
+                   for cap in pred.reshape(-1, pred.shape[-1]))
 
     def _held(self, pose, velocity, res: DWAResult, predicted, local_goal, seg) -> bool:
         """Moving obstacles hold the robot up: it is (nearly) stopped or evading, one is near, and with

@@ -34,7 +34,8 @@ import math
 import numpy as np
 from numba import njit
 
-from ibjps.local.costmap import dda_start, dda_step, world_to_grid
+from ibjps.local.costmap import world_to_grid
+from ibjps.path.los import dda_start, dda_step
 
 
 @njit(cache=True)

@@ -28,6 +28,7 @@ import math
 import numpy as np
 
 from ibjps.local.costmap import LocalMap, disc_windows
+from ibjps.path.metrics import arc_lengths
 
 
 def wait_time(path_ahead: np.ndarray, predicted: np.ndarray, times: np.ndarray, keep_m: float,
@@ -41,7 +42,7 @@ def wait_time(path_ahead: np.ndarray, predicted: np.ndarray, times: np.ndarray, 
     pts = np.asarray(path_ahead, dtype=float).reshape(-1, 2)
     if len(predicted) == 0 or len(pts) == 0:
         return 0.0
-    s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
+    s = arc_lengths(pts)
     centre = 0.5 * (predicted[:, :, 0:2] + predicted[:, :, 2:4])  # (K, S, 2)
     radius = predicted[:, :, 4] + keep_m
     t_all = np.concatenate([[0.0], np.asarray(times, dtype=float)])

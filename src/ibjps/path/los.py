@@ -4,9 +4,15 @@ Line of sight (used by pruning, Sec. 3.2): the straight segment between the two 
 blocked cell's *closed* square. Where the segment passes exactly through a cell corner, the two other cells
 sharing that corner are touched too, so both must be free: for 8-direction moves this is exactly the
 no-corner-cutting rule. The traversal is exact (integer arithmetic, no sampling).
+
+The other grid walk, :func:`dda_start` / :func:`dda_step` (Amanatides and Woo's float traversal from any
+point along any direction), is the laser's: the local map's ray clearing, the simulator's laser and the
+blind-corner limit use it.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from numba import njit
@@ -104,3 +110,29 @@ def line_of_sight(grid, a, b) -> bool:
     """Whether cells ``a`` and ``b`` of ``grid`` (a GridMap) see each other (see module docstring)."""
     pas = padded_passable(grid.blocked)
     return bool(los_padded(pas, grid.width + 2, int(a[0]), int(a[1]), int(b[0]), int(b[1])))
+
+
+@njit(cache=True, inline="always")
+def dda_start(ax, ay, dx, dy):
+    """Start of a float grid traversal (Amanatides-Woo) -- the laser's ray walk, unlike the exact
+    centre-to-centre stepping of line of sight above -- from (ax, ay) along (dx, dy), grid units: the first cell
+    ``(ix, iy)``, the steps ``(sx, sy)``, the ray parameter between two x / y cell borders ``(tdx, tdy)`` and
+    the parameter of the first x / y border ``(tx, ty)``. Ties step in y (callers test ``tx < ty``)."""
+    ix = int(math.floor(ax + 0.5))
+    iy = int(math.floor(ay + 0.5))
+    sx = 1 if dx > 0 else -1
+    sy = 1 if dy > 0 else -1
+    tdx = abs(1.0 / dx) if dx != 0.0 else 1e300
+    tdy = abs(1.0 / dy) if dy != 0.0 else 1e300
+    tx = ((ix + 0.5 * sx) - ax) / dx if dx != 0.0 else 1e300
+    ty = ((iy + 0.5 * sy) - ay) / dy if dy != 0.0 else 1e300
+    return ix, iy, sx, sy, tdx, tdy, tx, ty
+
+
+@njit(cache=True, inline="always")
+def dda_step(ix, iy, sx, sy, tdx, tdy, tx, ty):
+    """One step of the traversal :func:`dda_start` began: the next cell ``(ix, iy)`` and the updated border
+    parameters ``(tx, ty)``."""
+    if tx < ty:
+        return ix + sx, iy, tx + tdx, ty
+    return ix, iy + sy, tx, ty + tdy

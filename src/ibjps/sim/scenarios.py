@@ -46,7 +46,7 @@ from scipy import ndimage
 from ibjps import maps
 from ibjps.grid.gridmap import GridMap
 from ibjps.local.costmap import LocalMap
-from ibjps.local.navigator import densify
+from ibjps.local.global_path import resample_polyline
 from ibjps.local.params import DWAParams
 from ibjps.local.robot import FourWheelDiffDrive
 from ibjps.path.metrics import arc_lengths, path_length
@@ -85,7 +85,7 @@ def _first_path(grid: GridMap, start_cell, goal_cell, algorithm="ibjps") -> np.n
     res = plan(grid, start_cell, goal_cell, algorithm)
     if not res.found:
         raise ValueError(f"no path from {start_cell} to {goal_cell} on {grid.name or 'the map'}")
-    return densify(smooth(res, grid).points, grid.resolution / 4)
+    return resample_polyline(smooth(res, grid).points, grid.resolution / 4)
 
 
 def _reachable(grid: GridMap, blocked: np.ndarray, a, b) -> bool:
@@ -140,7 +140,7 @@ def _crossing(grid, truth_blocked, path_xy, fraction, half_m, max_half_len_m, av
     a, b = ends
     if np.hypot(*(b - a)) < 1.0:
         return None
-    track = densify(np.array([a, b]), step)
+    track = resample_polyline(np.array([a, b]), step)
     for ax, ay in avoid_xy:
         if np.min(np.hypot(track[:, 0] - ax, track[:, 1] - ay)) < avoid_m:
             return None
@@ -216,7 +216,7 @@ def _shuttles(rng, seed, grid, v_max) -> SimScenario:
     gx, gy = grid.cell_to_world(*b)
     moving = []
     for _ in range(int(rng.integers(1, 4))):
-        others = [(densify(np.array([m.a, m.b]), grid.resolution / 10), m.half_size_m) for m in moving]
+        others = [(resample_polyline(np.array([m.a, m.b]), grid.resolution / 10), m.half_size_m) for m in moving]
         for _attempt in range(10):
             half = float(rng.uniform(0.2, 0.35))
             track = _crossing(grid, truth, path, float(rng.uniform(0.15, 0.85)), half, float(rng.uniform(1.5, 4.0)),
@@ -278,7 +278,7 @@ def _bundled_start_goal(rng, grid):
 
 
 def _segment_clear(truth, a, b, r) -> bool:
-    pts = densify(np.array([a, b], dtype=float), 0.05)
+    pts = resample_polyline(np.array([a, b], dtype=float), 0.05)
     return bool(np.min(truth.clearance(pts, cap_m=r + ROUTE_MARGIN_M + 0.1)) >= r + ROUTE_MARGIN_M)
 
 

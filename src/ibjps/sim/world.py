@@ -43,7 +43,8 @@ import numpy as np
 from numba import njit
 
 from ibjps.grid.gridmap import GridMap
-from ibjps.local.costmap import LocalMap, dda_start, dda_step
+from ibjps.local.costmap import LocalMap
+from ibjps.path.los import dda_start, dda_step
 
 #: the agents' fixed time step, s (the controller's period by default, so one step per control step).
 AGENT_STEP_S = 0.05
