@@ -227,6 +227,9 @@ LAZY_IBJPS_IMPORTS: dict[tuple[str, str], str] = {
     ("ibjps.cli.paper_cmds", "ibjps.experiments.fig12"): _CLI_START_UP,
     ("ibjps.cli.paper_cmds", "ibjps.experiments.paper"): "its any-angle bound loads scipy.sparse; start-up",
     ("ibjps.cli.ros_cmd", "ibjps.ros.node"): _CLI_START_UP,
+    ("ibjps.cli.params_cmd", "ibjps.local.params"): _CLI_START_UP,
+    ("ibjps.cli.params_cmd", "ibjps.local.paramspec"): _CLI_START_UP,
+    ("ibjps.cli.params_cmd", "ibjps.ros.node"): _CLI_START_UP,
     ("ibjps.cli.simulate_cmd", "ibjps.local.params"): _CLI_START_UP,
     ("ibjps.cli.simulate_cmd", "ibjps.integrations.irsim"): "IR-SIM is optional; and " + _CLI_START_UP,
     ("ibjps.cli.simulate_cmd", "ibjps.sim.runner"): _CLI_START_UP,
@@ -234,9 +237,7 @@ LAZY_IBJPS_IMPORTS: dict[tuple[str, str], str] = {
     ("ibjps.cli.simulate_cmd", "ibjps.sim.suite"): _CLI_START_UP,
 }
 #: modules whose in-function ibjps imports are not yet moved (maintained separately; remove the entry when done).
-LAZY_IBJPS_PENDING: dict[str, str] = {
-    "ibjps.ros.node": "edited by another engineer at the time of the clean-up (issue 32, item 4)",
-}
+LAZY_IBJPS_PENDING: dict[str, str] = {}
 
 
 def test_no_ibjps_import_inside_a_function_without_a_reason():

@@ -17,6 +17,7 @@ import yaml
 from clihelp import run
 from ibjps.cli import params_cmd
 from ibjps.cli.params_cmd import DOCS_PAGE, parameters_markdown
+from ibjps.local import params as local_params
 from ibjps.local.params import (
     DEFAULT_PARAMS_FILE,
     DWAParams,
@@ -28,6 +29,7 @@ from ibjps.local.params import (
 from ibjps.local.paramspec import KINDS, param, specs
 from ibjps.local.robot import FourWheelDiffDrive
 from ibjps.ros.node import (
+    ROS_GROUP_TITLES,
     NodeParams,
     node_parameter_table,
     ros2_parameter_descriptors,
@@ -255,7 +257,7 @@ def test_ibjps_params_write_rewrites_both_files(capsys, monkeypatch, tmp_path):
     (tmp_path / "docs").mkdir()
     yaml_file = tmp_path / "default_params.yaml"
     yaml_file.write_text("stale\n")
-    monkeypatch.setattr(params_cmd, "DEFAULT_PARAMS_FILE", yaml_file)
+    monkeypatch.setattr(local_params, "DEFAULT_PARAMS_FILE", yaml_file)
     monkeypatch.setattr(params_cmd, "source_root", lambda: tmp_path)
     code, out, _ = run(capsys, "params", "--write")
     assert code == 0 and out.count("wrote ") == 2
@@ -309,3 +311,11 @@ def test_the_descriptors_need_no_ros():
             "print(len(d), bad)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.split(" ", 1) == [str(len(TABLE)), "[]\n"]
+
+
+def test_the_cli_knows_the_groups_without_loading_the_tables():
+    # `ibjps params --group` lists the groups before the tables are imported (start-up): the same names
+    assert params_cmd.GROUPS == tuple(ROS_GROUP_TITLES)
+    out = subprocess.run([sys.executable, "-c", "import sys, ibjps.cli; print('ibjps.local' in sys.modules)"],
+                         capture_output=True, text=True, timeout=120, check=True).stdout.strip()
+    assert out == "False", "import ibjps.cli loads the local planner (ibjps --help would pay for it)"

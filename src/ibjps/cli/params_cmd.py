@@ -9,9 +9,12 @@ import textwrap
 from pathlib import Path
 
 from ibjps.cli._core import EXIT_OK, command
-from ibjps.local.params import DEFAULT_PARAMS_FILE, default_params_yaml
-from ibjps.local.paramspec import format_value, params_markdown
-from ibjps.ros.node import ROS_GROUP_TITLES, ros_parameter_table
+
+# lazy: the tables live in ibjps.local and ibjps.ros.node, whose packages load the local planner (and scipy,
+# ~0.5 s): imported when the command runs, so that `ibjps --help` does not pay for them.
+
+#: the parameter groups (the keys of ``ibjps.ros.node.ROS_GROUP_TITLES``; a test keeps them equal)
+GROUPS = ("robot", "dwa", "node")
 
 _DESCRIPTION = """\
 Print every parameter with its default, [unit; allowed range] and meaning:
@@ -49,12 +52,18 @@ DOCS_PAGE = Path("docs") / "parameters.md"
 
 def parameters_markdown() -> str:
     """The text of ``docs/parameters.md``: a table per group of :func:`ibjps.ros.node.ros_parameter_table`."""
+    from ibjps.local.paramspec import params_markdown
+    from ibjps.ros.node import ROS_GROUP_TITLES, ros_parameter_table
+
     return params_markdown(ros_parameter_table(), DOCS_INTRO, ROS_GROUP_TITLES)
 
 
 def parameters_text(groups=None, width: int = 100) -> str:
     """The parameters of ``groups`` (default: all) for a terminal: per group a title, then per parameter
     ``name = default  [unit; range]`` and its meaning, indented."""
+    from ibjps.local.paramspec import format_value
+    from ibjps.ros.node import ROS_GROUP_TITLES, ros_parameter_table
+
     out = []
     group = None
     for spec in ros_parameter_table():
@@ -72,6 +81,8 @@ def parameters_text(groups=None, width: int = 100) -> str:
 def source_root() -> Path:
     """The source checkout this ibjps runs from (``--write`` writes there); ``ValueError`` if it is an
     installed copy."""
+    from ibjps.local.params import DEFAULT_PARAMS_FILE
+
     root = Path(__file__).resolve().parents[3]
     if not ((root / "pyproject.toml").is_file() and (root / "docs").is_dir()
             and DEFAULT_PARAMS_FILE.resolve().is_relative_to(root)):
@@ -83,6 +94,8 @@ def source_root() -> Path:
 def write_generated() -> list[str]:
     """Rewrite ``default_params.yaml`` and ``docs/parameters.md`` from the declarations; one line per file
     saying whether it changed."""
+    from ibjps.local.params import DEFAULT_PARAMS_FILE, default_params_yaml
+
     root = source_root()
     lines = []
     for path, text in ((DEFAULT_PARAMS_FILE, default_params_yaml()), (root / DOCS_PAGE, parameters_markdown())):
@@ -97,7 +110,7 @@ def write_generated() -> list[str]:
 
 def _args(p: argparse.ArgumentParser) -> None:
     p.formatter_class = argparse.RawDescriptionHelpFormatter
-    p.add_argument("--group", action="append", choices=tuple(ROS_GROUP_TITLES),
+    p.add_argument("--group", action="append", choices=GROUPS,
                    help="only this group (repeatable; default: all)")
     what = p.add_mutually_exclusive_group()
     what.add_argument("--yaml", action="store_true", help="print the defaults file (YAML) instead")
@@ -114,6 +127,8 @@ def cmd_params(args) -> int:
     if args.write:
         print("\n".join(write_generated()))
     elif args.yaml:
+        from ibjps.local.params import default_params_yaml
+
         print(default_params_yaml(), end="")
     elif args.markdown:
         print(parameters_markdown(), end="")

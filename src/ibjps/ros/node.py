@@ -16,17 +16,25 @@ are unit-tested without ROS); :func:`run` imports rospy through :mod:`ibjps.ros.
 
 from __future__ import annotations
 
+import argparse
 import math
+import sys
 import threading
 import time
 import traceback
 from dataclasses import dataclass
 
 import numpy as np
+import yaml
 
 from ibjps.grid.gridmap import GridMap
+from ibjps.local import Navigator
 from ibjps.local.params import GROUP_TITLES, config_from_dict, parameter_table
 from ibjps.local.paramspec import ParamSpec, check_fields, param, specs
+from ibjps.path.smooth import smooth
+from ibjps.planner import Planner
+from ibjps.ros._rospath import RosUnavailable, import_rospy
+from ibjps.ros.occupancy import grid_from_msg, quaternion_from_yaw, yaw_from_quaternion
 
 __all__ = ["NodeParams", "nearest_free_cell", "node_parameter_table", "plan_between", "ros2_parameter_descriptors",
            "ros_parameter_table", "run", "scan_to_world", "split_params"]
@@ -171,8 +179,6 @@ def plan_between(grid: GridMap, start_xy, goal_xy, tolerance_m: float = 0.0, alg
     from the start's cell to the goal's cell, then ``ibjps.smooth``. ``tolerance_m`` (GetPlan's
     ``tolerance``) lets either end move to the nearest free cell within that distance -- for the goal,
     the nearest one reachable from the start."""
-    from ibjps.path.smooth import smooth
-    from ibjps.planner import Planner
 
     sx, sy = (float(c) for c in start_xy)
     gx, gy = (float(c) for c in goal_xy)
@@ -316,7 +322,6 @@ class _Node:
 
     def _pose_of(self, pose_stamped):
         """``(x, y, yaw or None)`` of a PoseStamped in the global frame, or a string saying what is wrong."""
-        from ibjps.ros.occupancy import yaw_from_quaternion
 
         frame = pose_stamped.header.frame_id
         if not self._known_frame(frame):
@@ -332,7 +337,6 @@ class _Node:
         return x, y, yaw
 
     def _pose_stamped(self, x, y, yaw, stamp=None):
-        from ibjps.ros.occupancy import quaternion_from_yaw
 
         ps = self.msg["PoseStamped"]()
         ps.header.frame_id = self.node.global_frame
@@ -361,7 +365,6 @@ class _Node:
 
     # ------------------------------------------------------------------ callbacks (their own threads)
     def on_map(self, msg):
-        from ibjps.ros.occupancy import grid_from_msg
 
         frame = msg.header.frame_id
         if not self._known_frame(frame):
@@ -381,7 +384,6 @@ class _Node:
                            f"origin {tuple(round(v, 6) for v in grid.origin)}")
 
     def on_odom(self, msg):
-        from ibjps.ros.occupancy import yaw_from_quaternion
 
         frame = msg.header.frame_id
         if not self._known_frame(frame) and frame.lstrip("/") not in self.node.odom_frames:
@@ -435,7 +437,6 @@ class _Node:
             tol = float(req.tolerance)
             with self._plan_lock:
                 if self._planner[0] is not grid:
-                    from ibjps.planner import Planner
 
                     self._planner = (grid, Planner(grid))
                 answer = plan_between(grid, start[:2], goal[:2], tol if math.isfinite(tol) else 0.0,
@@ -473,7 +474,6 @@ class _Node:
         self._stop()
 
     def _apply_map(self):
-        from ibjps.local import Navigator
 
         with self.lock:
             grid, self.pending_map = self.pending_map, None
@@ -580,7 +580,6 @@ class _Node:
 def _warm_up(robot, params) -> None:
     """Load (or compile) every kernel the node uses before it advertises anything, so the first goal and
     the first make_plan are answered at once."""
-    from ibjps.local import Navigator
 
     grid = GridMap(np.zeros((12, 12), dtype=bool), resolution=0.1)
     plan_between(grid, grid.cell_to_world(1, 1), grid.cell_to_world(10, 10), 0.0, params.global_planner)
@@ -594,12 +593,10 @@ def run(params_file=None, argv=None, name: str = "move_base") -> int:
     """Run the node until ROS shuts down. Parameters: the planners' defaults, then ``params_file`` (YAML,
     the names of ``ibjps/local/default_params.yaml`` plus the node's own), then the node's private ROS
     parameters (``~name``). ``argv``: ROS command-line arguments (remappings such as ``map:=/my_map``)."""
-    from ibjps.ros._rospath import import_rospy
 
     rospy = import_rospy()
     doc = {}
     if params_file is not None:
-        import yaml
 
         with open(params_file, encoding="utf-8") as fh:
             loaded = yaml.safe_load(fh)
@@ -624,8 +621,6 @@ def run(params_file=None, argv=None, name: str = "move_base") -> int:
 
 def main(argv=None) -> int:
     """``python -m ibjps.ros1 [--params FILE] [ROS arguments]``."""
-    import argparse
-    import sys
 
     argv = list(sys.argv if argv is None else argv)
     parser = argparse.ArgumentParser(prog="python -m ibjps.ros1", description="the ibjps ROS 1 navigation node")
@@ -633,7 +628,6 @@ def main(argv=None) -> int:
     parser.add_argument("--name", default="move_base", help="node name (default: move_base)")
     ros_args = [a for a in argv[1:] if ":=" in a]
     args = parser.parse_args([a for a in argv[1:] if ":=" not in a])
-    from ibjps.ros._rospath import RosUnavailable
 
     try:
         return run(args.params, [argv[0], *ros_args], name=args.name)
