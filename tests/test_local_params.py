@@ -42,23 +42,18 @@ def test_bad_files_say_which_file_and_what(tmp_path, text, words):
     assert str(f) in str(err.value) and words in str(err.value)
 
 
-def test_the_ros_docs_quote_the_current_defaults():
+def test_the_ros_docs_name_only_real_parameters():
+    # docs/ros.md quotes no defaults (docs/parameters.md is generated for that); the names it points
+    # move_base users to must exist
     import re
     from pathlib import Path
 
+    from ibjps.ros.node import ros_parameter_table
+
     text = (Path(__file__).resolve().parents[1] / "docs" / "ros.md").read_text(encoding="utf-8")
-    robot, params = FourWheelDiffDrive(), DWAParams()
-    checked = 0
-    for line in text.splitlines():
-        cells = [c.strip() for c in line.strip().strip("|").split("|")]
-        if len(cells) < 2 or not cells[0].startswith("`"):
-            continue
-        names = re.findall(r"`([a-z_]+)`", cells[0])
-        values = [v.strip().strip("`") for v in cells[1].split(",")]
-        for name, value in zip(names, values, strict=False):
-            for obj in (robot, params):
-                if hasattr(obj, name):
-                    want = getattr(obj, name)
-                    assert (str(want) == value or (not isinstance(want, str) and float(value) == want)), name
-                    checked += 1
-    assert checked >= 10
+    section = text[text.index("### Parameters"):text.index("### Launch")]
+    tail = section[section.index("The ones move_base users look for first"):]
+    names = set(re.findall(r"`([a-z_]+)`", tail))
+    known = {spec.name for spec in ros_parameter_table()}
+    assert len(names) >= 20
+    assert names <= known, sorted(names - known)
