@@ -25,7 +25,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 
 from ibjps.local.params import DWAParams
-from ibjps.local.tracker import Track, cv_transition
+from ibjps.local.tracker import Track, cv_transition_stack
 
 
 @runtime_checkable
@@ -64,11 +64,10 @@ def constant_velocity_capsules(tracks: Sequence[Track], times, params: DWAParams
 
 def _growth(tr: Track, ahead: np.ndarray, params: DWAParams) -> np.ndarray:
     """Radius growth at each time ahead: covariance term plus turning allowance, capped, non-decreasing."""
-    sd = np.empty(len(ahead))
-    for i, t in enumerate(ahead):
-        F, Q = cv_transition(float(t), params.track_accel_noise)
-        Pp = (F @ tr.cov @ F.T + Q)[:2, :2]
-        sd[i] = np.sqrt(max(float(np.linalg.eigvalsh(Pp)[-1]), 0.0))
+    # every time ahead at once: F(t) P F(t)^T + Q(t), stacked, its position block's largest eigenvalue
+    F, Q = cv_transition_stack(ahead, params.track_accel_noise)
+    Pp = (F @ tr.cov @ np.swapaxes(F, 1, 2) + Q)[:, :2, :2]
+    sd = np.sqrt(np.maximum(np.linalg.eigvalsh(Pp)[:, -1], 0.0)) if len(ahead) else np.empty(0)
     growth = params.predict_sigma * sd + params.moving_uncertainty * tr.speed * ahead
     # the propagated covariance may shrink at first (negative position-velocity correlation): never let the
     # radius do so, the DWA's between-step test assumes no faster growth than ``speed`` says

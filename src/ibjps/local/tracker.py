@@ -239,6 +239,18 @@ def cv_transition(dt: float, q: float) -> tuple[np.ndarray, np.ndarray]:
     return F, Q
 
 
+def cv_transition_stack(dts, q: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`cv_transition` for each of ``dts`` (S,): ``(F, Q)`` stacked, (S, 4, 4) each."""
+    dts = np.asarray(dts, dtype=float).reshape(-1)
+    F = np.tile(np.eye(4), (len(dts), 1, 1))
+    F[:, 0, 2] = F[:, 1, 3] = dts
+    Q = np.zeros((len(dts), 4, 4))
+    Q[:, 0, 0] = Q[:, 1, 1] = q * dts ** 3 / 3
+    Q[:, 0, 2] = Q[:, 2, 0] = Q[:, 1, 3] = Q[:, 3, 1] = q * dts ** 2 / 2
+    Q[:, 2, 2] = Q[:, 3, 3] = q * dts
+    return F, Q
+
+
 def kf_predict(x: np.ndarray, P: np.ndarray, dt: float, q: float) -> tuple[np.ndarray, np.ndarray]:
     F, Q = cv_transition(dt, q)
     return F @ x, F @ P @ F.T + Q
@@ -317,7 +329,8 @@ class _State:
     mu: np.ndarray
     hits: int
     last_seen: float
-    #: (t, enclosing radius) of the recent measurements, oldest first
+    #: (t, enclosing radius) of the recent measurements, oldest first, kept only while no later one is at least
+    #: as large (a sliding-window maximum: the first is the largest of the window)
     radii: list = field(default_factory=list)
     last_moving: float = -math.inf
     structure: bool = False
@@ -331,7 +344,7 @@ class _State:
         return combine(self.xs, self.Ps, self.mu)[1]
 
     def body_radius(self) -> float:
-        return max((r for _, r in self.radii), default=0.0)
+        return self.radii[0][1] if self.radii else 0.0
 
 
 class KalmanTracker:
@@ -388,9 +401,9 @@ class KalmanTracker:
         sig = p.track_meas_noise_m
         d2 = np.full((len(self._tracks), len(meas)), np.inf)
         for i, tr in enumerate(self._tracks):
-            x, P = tr.x, tr.P
+            x, P, body = tr.x, tr.P, tr.body_radius()
             for j, m in enumerate(meas):
-                d2[i, j] = mahalanobis2(x, P, *body_centre(m, max(tr.body_radius(), m.radius), origin, sig))
+                d2[i, j] = mahalanobis2(x, P, *body_centre(m, max(body, m.radius), origin, sig))
         pairs = associate(d2, p.track_gate_chi2)
 
         # 4. (update) assigned tracks; 6. their moving state
@@ -420,8 +433,12 @@ class KalmanTracker:
         return labels_out
 
     def _measure_radius(self, tr: _State, m: Measurement, t: float) -> None:
-        tr.radii = [(tk, r) for tk, r in tr.radii if t - tk <= self.params.track_radius_window_s]
-        tr.radii.append((t, m.radius))
+        radii = tr.radii
+        while radii and t - radii[0][0] > self.params.track_radius_window_s:
+            radii.pop(0)
+        while radii and radii[-1][1] <= m.radius:
+            radii.pop()
+        radii.append((t, m.radius))
 
     def _new_track(self, m: Measurement, t: float, origin) -> _State:
         p = self.params
