@@ -312,3 +312,20 @@ def test_a_cluster_outside_the_gate_starts_a_new_track():
     (old,) = confirmed(tracker)
     labels = tracker.update(scan([Disc(-2.0 + t + DT, 2.7, 0.25)], (0, 0), rng), t + DT, angle_increment=INC)
     assert old.id not in labels and (labels >= 0).any()
+
+
+def test_cluster_points_is_single_linkage_as_a_graph_library_computes_it():
+    # the compiled sweep against scipy's connected components of the brute-force link graph, labels included
+    from scipy.sparse.csgraph import connected_components
+
+    rng = np.random.default_rng(3)
+    for trial in range(200):
+        n = int(rng.integers(1, 120))
+        pts = rng.uniform(-4, 4, (n, 2)) if trial % 2 else np.round(rng.uniform(-2, 2, (n, 2)), 1)  # ties too
+        origin, inc = (0.3, -0.1), (INC if trial % 3 else None)
+        rng_m = np.hypot(pts[:, 0] - origin[0], pts[:, 1] - origin[1])
+        link = np.maximum(0.25, 2.5 * rng_m * inc) if inc else np.full(n, 0.25)
+        d = np.hypot(pts[:, None, 0] - pts[None, :, 0], pts[:, None, 1] - pts[None, :, 1])
+        graph = d <= np.maximum(link[:, None], link[None, :])
+        want = connected_components(graph, directed=False)[1]
+        assert np.array_equal(cluster_points(pts, origin, 0.25, 2.5, inc), want)

@@ -47,10 +47,8 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from numba import njit
 from scipy.optimize import linear_sum_assignment
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
-from scipy.spatial import cKDTree
 
 from ibjps.local.params import DWAParams
 
@@ -108,17 +106,52 @@ def cluster_points(points: np.ndarray, origin, link_m: float, beam_gaps: float,
     n = len(points)
     if n == 0:
         return np.zeros(0, dtype=np.int64)
-    rng = np.hypot(points[:, 0] - origin[0], points[:, 1] - origin[1])
+    pts = np.ascontiguousarray(points, dtype=np.float64)
+    rng = np.hypot(pts[:, 0] - origin[0], pts[:, 1] - origin[1])
     link = np.full(n, link_m)
     if angle_increment:
         link = np.maximum(link, beam_gaps * rng * angle_increment)
-    pairs = cKDTree(points).query_pairs(float(link.max()), output_type="ndarray")
-    if len(pairs):
-        d = np.hypot(*(points[pairs[:, 0]] - points[pairs[:, 1]]).T)
-        pairs = pairs[d <= np.maximum(link[pairs[:, 0]], link[pairs[:, 1]])]
-    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])) if len(pairs) else ([], ([], [])),
-                       shape=(n, n))
-    return connected_components(graph, directed=False)[1]
+    return _single_linkage(pts, link, np.argsort(pts[:, 0], kind="stable"))
+
+
+@njit(cache=True)
+def _find(parent, i):
+    while parent[i] != i:
+        parent[i] = parent[parent[i]]  # path halving
+        i = parent[i]
+    return i
+
+
+@njit(cache=True)
+def _single_linkage(pts, link, order):
+    """Connected components of the graph linking points i, j closer than max(link[i], link[j]): a sweep
+    along x (``order`` sorts the points by x) with union-find. Components are numbered in the order of their
+    lowest point index (as scipy's connected_components numbers them)."""
+    n = pts.shape[0]
+    parent = np.arange(n)
+    reach = 0.0
+    for i in range(n):
+        reach = max(reach, link[i])
+    for a in range(n):
+        i = order[a]
+        for b in range(a + 1, n):
+            j = order[b]
+            if pts[j, 0] - pts[i, 0] > reach:
+                break
+            if math.hypot(pts[i, 0] - pts[j, 0], pts[i, 1] - pts[j, 1]) <= max(link[i], link[j]):
+                ri, rj = _find(parent, i), _find(parent, j)
+                if ri != rj:
+                    parent[max(ri, rj)] = min(ri, rj)
+    labels = np.empty(n, dtype=np.int64)
+    label_of_root = np.full(n, -1, dtype=np.int64)
+    count = 0
+    for i in range(n):
+        r = _find(parent, i)
+        if label_of_root[r] < 0:
+            label_of_root[r] = count
+            count += 1
+        labels[i] = label_of_root[r]
+    return labels
 
 
 # --- 2. measurement --------------------------------------------------------------------------------------
