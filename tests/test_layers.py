@@ -236,14 +236,12 @@ LAZY_IBJPS_IMPORTS: dict[tuple[str, str], str] = {
     ("ibjps.cli.simulate_cmd", "ibjps.sim.scenarios"): _CLI_START_UP,
     ("ibjps.cli.simulate_cmd", "ibjps.sim.suite"): _CLI_START_UP,
 }
-#: modules whose in-function ibjps imports are not yet moved (maintained separately; remove the entry when done).
-LAZY_IBJPS_PENDING: dict[str, str] = {}
 
 
 def test_no_ibjps_import_inside_a_function_without_a_reason():
     modules = module_files(SRC)
     found = {(m, t): line for m, f in modules.items() for t, line in function_imports(m, f, modules).items()}
-    new = {k: v for k, v in found.items() if k not in LAZY_IBJPS_IMPORTS and k[0] not in LAZY_IBJPS_PENDING}
+    new = {k: v for k, v in found.items() if k not in LAZY_IBJPS_IMPORTS}
     assert not new, "ibjps imported inside a function (move it to the top of the file, or list it in " \
                     "LAZY_IBJPS_IMPORTS with the reason):\n" + "\n".join(f"{a} imports {b} at line {n}"
                                                                       for (a, b), n in sorted(new.items()))

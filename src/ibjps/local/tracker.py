@@ -265,11 +265,8 @@ def associate(d2: np.ndarray, gate: float) -> list[tuple[int, int]]:
 def cv_transition(dt: float, q: float) -> tuple[np.ndarray, np.ndarray]:
     """``(F, Q)`` of the constant-velocity model over ``dt`` s, white-noise acceleration of spectral density
     ``q`` (m^2/s^3) on each axis."""
-    F = np.eye(4)
-    F[0, 2] = F[1, 3] = dt
-    q11, q12, q22 = q * dt ** 3 / 3, q * dt ** 2 / 2, q * dt
-    Q = np.array([[q11, 0, q12, 0], [0, q11, 0, q12], [q12, 0, q22, 0], [0, q12, 0, q22]])
-    return F, Q
+    F, Q = cv_transition_stack([dt], q)
+    return F[0], Q[0]
 
 
 def cv_transition_stack(dts, q: float) -> tuple[np.ndarray, np.ndarray]:
